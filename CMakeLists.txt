@@ -1,0 +1,33 @@
+# Cemented soft-rock DEM workflow: engine, virtual lab, calibration and weathering study.
+cmake_minimum_required(VERSION 3.22)
+project(echelon_dem VERSION 0.1.0 LANGUAGES CXX)
+
+# Users build where they run: tune for the host CPU unless a portable package is wanted.
+option(PORTABLE "Build for x86-64-v2 instead of the host CPU" OFF)
+option(DEM_BUILD_TESTS "Build the Catch2 test suite" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(cmake/CompilerFlags.cmake)
+include(cmake/Dependencies.cmake)
+
+# The code version enters every run key: bump the project VERSION when results change.
+set(DEM_CODE_VERSION "${PROJECT_VERSION}")
+
+add_subdirectory(engine)
+add_subdirectory(plot)
+add_subdirectory(store)
+add_subdirectory(calibrate)
+add_subdirectory(study)
+
+if(DEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

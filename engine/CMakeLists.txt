@@ -1,0 +1,23 @@
+# The DEM engine: physics kernels (core/), the virtual laboratory (lab/), file I/O (io/),
+# and the `dem` command line (cli/).
+add_library(dem_engine
+  core/particles.cpp
+  core/pair_topology.cpp
+  core/neighbour_search.cpp
+  core/laws/particle_contact.cpp
+  core/laws/bond.cpp
+  core/laws/hooke_history.cpp
+  core/laws/rock_contact.cpp
+  core/wall.cpp
+  core/wall_contacts.cpp
+  core/integrator.cpp
+  core/simulation.cpp
+  io/particle_file.cpp
+  bench/scene_a.cpp
+)
+target_include_directories(dem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dem_engine PUBLIC dem_flags Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
+target_compile_definitions(dem_engine PUBLIC DEM_CODE_VERSION="${DEM_CODE_VERSION}")
+
+add_executable(dem cli/dem_main.cpp)
+target_link_libraries(dem PRIVATE dem_engine CLI11::CLI11)

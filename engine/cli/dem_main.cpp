@@ -1,0 +1,57 @@
+// `dem`: the engine's command line. `dem run SCENE.json` runs a scene; `dem bench` times
+// benchmark scene A (or B with --bonded).
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <omp.h>
+
+#include "bench/scene_a.hpp"
+#include "core/errors.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"dem: 2D DEM engine for cemented soft rock"};
+  app.require_subcommand(1);
+
+  auto* bench = app.add_subcommand("bench", "time benchmark scene A (or B, bonded) as ../shared/bench/README.md defines it");
+  std::string scene = "../shared/bench/scene_30000.txt";
+  std::int64_t steps = 2000, warmup = 200;
+  int threads = 0;
+  bool bonded = false, json = false;
+  bench->add_option("--scene", scene, "particle file with a periodic box header")->check(CLI::ExistingFile);
+  bench->add_option("--steps", steps, "timed steps")->check(CLI::PositiveNumber);
+  bench->add_option("--warmup", warmup, "untimed steps before timing")->check(CLI::NonNegativeNumber);
+  bench->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  bench->add_flag("--bonded", bonded, "scene B: a paper bond at every initial contact");
+  bench->add_flag("--json", json, "print one JSON object");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*bench) {
+      if (threads > 0) omp_set_num_threads(threads);
+      const dem::BenchResult r = dem::run_bench(scene, steps, warmup, bonded);
+      if (json) {
+        nlohmann::json j = {{"scene", bonded ? "B" : "A"}, {"particles", r.particles}, {"steps", r.steps},
+                            {"threads", r.threads}, {"wall_s", r.wall_s},
+                            {"particle_steps_per_s", r.particle_steps_per_s},
+                            {"contact_steps_per_s", r.contact_steps_per_s}, {"contacts", r.contacts},
+                            {"contacts_end", r.contacts_end}, {"neighbour_rebuilds", r.rebuilds}};
+        std::cout << j.dump() << "\n";
+      } else {
+        std::printf("scene %s: %zu particles, %lld steps, %d threads: %.3f s, %.3e particle-steps/s, "
+                    "%.3e contact-steps/s, contacts %zu -> %zu, %lld rebuilds\n",
+                    bonded ? "B" : "A", r.particles, static_cast<long long>(r.steps), r.threads, r.wall_s,
+                    r.particle_steps_per_s, r.contact_steps_per_s, r.contacts, r.contacts_end,
+                    static_cast<long long>(r.rebuilds));
+      }
+    }
+  } catch (const dem::InputError& e) {
+    std::cerr << "dem: input error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "dem: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

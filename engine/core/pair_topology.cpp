@@ -1,0 +1,23 @@
+#include "pair_topology.hpp"
+
+namespace dem {
+
+void PairTopology::build_index(std::size_t n_particles) {
+  const std::size_t n_pairs = i.size();
+  i_begin.assign(n_particles + 1, 0);
+  j_begin.assign(n_particles + 1, 0);
+  for (std::size_t k = 0; k < n_pairs; ++k) {
+    ++i_begin[static_cast<std::size_t>(i[k]) + 1];
+    ++j_begin[static_cast<std::size_t>(j[k]) + 1];
+  }
+  for (std::size_t p = 0; p < n_particles; ++p) {
+    i_begin[p + 1] += i_begin[p];
+    j_begin[p + 1] += j_begin[p];
+  }
+  j_pairs.resize(n_pairs);
+  std::vector<std::int32_t> fill(j_begin.begin(), j_begin.end() - 1);
+  for (std::size_t k = 0; k < n_pairs; ++k)
+    j_pairs[static_cast<std::size_t>(fill[static_cast<std::size_t>(j[k])]++)] = static_cast<std::int32_t>(k);
+}
+
+}  // namespace dem

@@ -1,0 +1,37 @@
+#pragma once
+// The half list of neighbouring particle pairs, rebuilt when particles have moved more than
+// half the Verlet skin. Pairs are sorted by (i, j) with i < j (storage indices), so that each
+// particle finds its pairs in a fixed order: as i in a contiguous range, as j through j_pairs.
+// Summing pair forces per particle in this order is race-free and independent of threads.
+#include <cstdint>
+#include <vector>
+
+namespace dem {
+
+struct PairTopology {
+  std::vector<std::int32_t> i, j;            // i < j, sorted by (i, j)
+  std::vector<std::int8_t> image_x, image_y; // periodic image of j: x_j + image_x * L_x
+  std::vector<std::int32_t> i_begin;         // pairs of particle p as i: [i_begin[p], i_begin[p+1])
+  std::vector<std::int32_t> j_begin;         // pairs of p as j: j_pairs[j_begin[p] .. j_begin[p+1])
+  std::vector<std::int32_t> j_pairs;
+
+  std::size_t size() const { return i.size(); }
+  void clear() {
+    i.clear(); j.clear(); image_x.clear(); image_y.clear();
+    i_begin.clear(); j_begin.clear(); j_pairs.clear();
+  }
+  // Fills i_begin, j_begin and j_pairs from i and j (counting sort, stable).
+  void build_index(std::size_t n_particles);
+};
+
+// Per-pair results of one force evaluation, written once per pair and never scattered:
+// force on i (fx, fy; j gets the opposite), the shear force whose lever arms give the
+// torques (-r_i*shear on i, -r_j*shear on j), and the moment on i (j gets the opposite).
+struct PairForces {
+  std::vector<double> fx, fy, shear, moment;
+  void resize(std::size_t n) {
+    fx.assign(n, 0.0); fy.assign(n, 0.0); shear.assign(n, 0.0); moment.assign(n, 0.0);
+  }
+};
+
+}  // namespace dem

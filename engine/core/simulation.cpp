@@ -1,0 +1,407 @@
+#include "simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "errors.hpp"
+#include "history_carry.hpp"
+#include "neighbour_search.hpp"
+
+namespace dem {
+
+namespace {
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+void validate(const SimulationSettings& s) {
+  if (!(s.dt > 0)) throw InputError("time step 'dt' = " + fmt(s.dt) + " s: allowed > 0");
+  if (!(s.local_damping >= 0 && s.local_damping < 1))
+    throw InputError("'local_damping' = " + fmt(s.local_damping) + ": allowed 0 <= damping < 1");
+  if (!(s.skin > 0)) throw InputError("Verlet 'skin' = " + fmt(s.skin) + " m: allowed > 0");
+  if (!(s.thickness > 0)) throw InputError("'thickness' L = " + fmt(s.thickness) + " m: allowed > 0");
+  if (s.health_interval < 1) throw InputError("'health_interval' must be >= 1 step");
+}
+
+void validate(const Particles& p) {
+  if (p.size() == 0) throw InputError("the scene has no particles");
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (!(p.radius[k] > 0) || !(p.mass[k] > 0) || !std::isfinite(p.x[k]) || !std::isfinite(p.y[k]))
+      throw InputError("particle " + std::to_string(p.id[k]) + ": radius and mass must be > 0 and the position finite");
+}
+}  // namespace
+
+template <class F>
+decltype(auto) Simulation::with_law(F&& f) {
+  return std::visit(
+      [&](auto& law) -> decltype(auto) {
+        using Law = std::decay_t<decltype(law)>;
+        return f(law, std::get<typename Law::History>(history_));
+      },
+      law_);
+}
+
+template <class F>
+decltype(auto) Simulation::with_law(F&& f) const {
+  return std::visit(
+      [&](const auto& law) -> decltype(auto) {
+        using Law = std::decay_t<decltype(law)>;
+        return f(law, std::get<typename Law::History>(history_));
+      },
+      law_);
+}
+
+Simulation::Simulation(Particles particles, Domain domain, ContactLaw law, SimulationSettings settings)
+    : particles_(std::move(particles)), domain_(domain), law_(std::move(law)), settings_(settings) {
+  validate(settings_);
+  validate(particles_);
+  if (std::holds_alternative<HookeHistoryLaw>(law_))
+    history_ = HookeHistory{};
+  else
+    history_ = RockHistory{};
+  external_.resize(particles_.size());
+  check_time_step();
+}
+
+std::size_t Simulation::add_wall(Wall w) {
+  validate(w);
+  walls_.push_back(std::move(w));
+  wall_active_.push_back(true);
+  wall_ref_.push_back(walls_.back().a);
+  external_.any = true;
+  rebuild_due_ = true;
+  check_time_step();
+  return walls_.size() - 1;
+}
+
+std::size_t Simulation::wall_index(const std::string& name) const {
+  for (std::size_t k = 0; k < walls_.size(); ++k)
+    if (walls_[k].name == name) return k;
+  throw InputError("no wall named '" + name + "'");
+}
+
+void Simulation::remove_wall(std::size_t k) {
+  wall_active_.at(k) = false;
+  walls_[k].force = Vec2::Zero();
+  walls_[k].torque = 0.0;
+  walls_[k].contacts = 0;
+  walls_[k].velocity = Vec2::Zero();
+  walls_[k].servo.reset();
+  rebuild_due_ = true;
+}
+
+PairStepInput Simulation::pair_input(bool update_history) const {
+  return PairStepInput{particles_, pairs_, domain_, settings_.dt, time_, step_, settings_.thickness, update_history};
+}
+
+void Simulation::setup() {
+  rebuild();
+  evaluate_forces(false);
+  run_pass({true, false, false});
+  ready_ = true;
+}
+
+void Simulation::rebuild() {
+  Particles& p = particles_;
+  wrap_positions(p, domain_);
+  double r_max = 0.0;
+  for (double r : p.radius) r_max = std::max(r_max, r);
+  const double cutoff = 2.0 * r_max + settings_.skin;
+  CellGrid grid;
+  grid.build(p, domain_, cutoff);
+
+  std::vector<std::int32_t> remap;
+  const bool reorder = settings_.resort_every > 0 && rebuilds_ % settings_.resort_every == 0;
+  if (reorder) {
+    const std::vector<std::int32_t> order = cell_order(grid);
+    remap.resize(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) remap[static_cast<std::size_t>(order[k])] = static_cast<std::int32_t>(k);
+    p.permute(order);
+    grid.build(p, domain_, cutoff);
+  }
+  const std::vector<std::int32_t>* map = reorder ? &remap : nullptr;
+
+  PairTopology fresh;
+  find_pairs(p, domain_, grid, settings_.skin, fresh);
+  with_law([&](auto&, auto& history) {
+    std::decay_t<decltype(history)> carried;
+    carry_history(pairs_, history, map, fresh, carried);
+    history = std::move(carried);
+  });
+  pairs_ = std::move(fresh);
+  pair_forces_.resize(pairs_.size());
+  rebuild_wall_contacts(p, walls_, wall_active_, settings_.skin, wall_contacts_, map);
+
+  x_ref_ = p.x;
+  y_ref_ = p.y;
+  for (std::size_t k = 0; k < walls_.size(); ++k) wall_ref_[k] = walls_[k].a;
+  ++rebuilds_;
+  rebuild_due_ = false;
+}
+
+void Simulation::evaluate_forces(bool update_history) {
+  const PairStepInput in = pair_input(update_history);
+  PairStepTally tally = with_law([&](const auto& law, auto& history) { return law.compute(in, history, pair_forces_); });
+  ledger_.friction += tally.friction_dissipated;
+  ledger_.rolling += tally.rolling_dissipated;
+  ledger_.bond += tally.bond_dissipated;
+  failures_.insert(failures_.end(), tally.failures.begin(), tally.failures.end());
+  if (!walls_.empty()) {
+    ledger_.friction += compute_wall_forces(particles_, walls_, wall_contacts_, settings_.dt, update_history,
+                                            external_.fx, external_.fy, external_.torque);
+    for (std::size_t k = 0; k < walls_.size(); ++k) {
+      if (!wall_active_[k]) continue;
+      Wall& w = walls_[k];
+      const Vec2 before = w.velocity;
+      update_servo(w, settings_.thickness, settings_.dt);
+      // Work on the particles: F_n . dt (v_{n-1/2} + v_{n+1/2}) / 2 telescopes to the
+      // trapezoidal work that velocity Verlet conserves.
+      if (update_history) ledger_.wall_work += -w.force.dot(0.5 * settings_.dt * (before + w.velocity));
+    }
+  }
+}
+
+void Simulation::move_walls() {
+  const double dt = settings_.dt;
+  for (std::size_t k = 0; k < walls_.size(); ++k) {
+    if (!wall_active_[k]) continue;
+    Wall& w = walls_[k];
+    const Vec2 step = dt * w.velocity;
+    w.a += step;
+    w.b += step;
+    w.displacement += step;
+  }
+}
+
+void Simulation::run_pass(PassMode mode) {
+  const IntegratorSettings s{settings_.dt, settings_.local_damping};
+  last_pass_ = particle_pass(particles_, pairs_, pair_forces_, RockContactLaw::has_moment &&
+                                 std::holds_alternative<RockContactLaw>(law_),
+                             external_, s, mode, x_ref_, y_ref_);
+  if (mode.final) ledger_.damping += last_pass_.damping_dissipated;
+  if (mode.initial) {
+    move_walls();
+    double wall_move = 0.0;
+    for (std::size_t k = 0; k < walls_.size(); ++k)
+      if (wall_active_[k]) wall_move = std::max(wall_move, (walls_[k].a - wall_ref_[k]).norm());
+    const double half = 0.5 * settings_.skin;
+    const double particle_move = std::sqrt(last_pass_.max_displacement_sq);
+    if (particle_move > half || particle_move + wall_move > settings_.skin) rebuild_due_ = true;
+  }
+}
+
+void Simulation::advance(std::int64_t n) {
+  if (!ready_) setup();
+  std::int64_t done = 0;
+  while (done < n) {
+    const std::int64_t chunk = std::min<std::int64_t>(n - done, settings_.health_interval);
+    run_pass({false, false, true});
+    for (std::int64_t s = 0; s < chunk; ++s) {
+      ++step_;
+      time_ += settings_.dt;
+      if (rebuild_due_) rebuild();
+      evaluate_forces(true);
+      run_pass({true, true, s + 1 < chunk});
+    }
+    done += chunk;
+    health_check();
+  }
+}
+
+void Simulation::health_check() {
+  const Particles& p = particles_;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (!std::isfinite(p.x[k]) || !std::isfinite(p.y[k]) || !std::isfinite(p.vx[k]) || !std::isfinite(p.vy[k]) ||
+        !std::isfinite(p.omega[k]))
+      throw SimulationError("non-finite state of particle " + std::to_string(p.id[k]) + " at step " +
+                            std::to_string(step_) + " (t = " + fmt(time_) + " s): the integration is unstable " +
+                            "(time step too large for the contact stiffness?)");
+  }
+  const EnergyLedger e = energy();
+  const double balance = e.energy_balance();
+  if (have_balance_) {
+    const double gain = balance - last_balance_;
+    const double scale = std::max({e.kinetic() + e.stored, std::fabs(e.wall_work), 1e-300});
+    if (gain > settings_.energy_jump_tolerance * scale) {
+      std::size_t hot = 0;
+      double hot_ke = -1;
+      for (std::size_t k = 0; k < p.size(); ++k) {
+        const double ke = p.mass[k] * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]);
+        if (ke > hot_ke) { hot_ke = ke; hot = k; }
+      }
+      throw SimulationError("energy jumped by " + fmt(gain) + " J without work to explain it between step " +
+                            std::to_string(step_ - settings_.health_interval) + " and step " + std::to_string(step_) +
+                            " (t = " + fmt(time_) + " s), fastest particle " + std::to_string(p.id[hot]) + " at (" +
+                            fmt(p.x[hot]) + ", " + fmt(p.y[hot]) + "): the integration is unstable");
+    }
+  }
+  last_balance_ = balance;
+  have_balance_ = true;
+}
+
+EnergyLedger Simulation::energy() const {
+  EnergyLedger e = ledger_;
+  const Particles& p = particles_;
+  const double dtf = 0.5 * settings_.dt;
+  e.kinetic_translational = e.kinetic_rotational = e.kinetic_leapfrog = 0.0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const double m = p.mass[k], inertia = p.inertia[k];
+    const double ax = dtf / m * p.fx[k], ay = dtf / m * p.fy[k], aw = dtf / inertia * p.torque[k];
+    const double v2 = p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k], w2 = p.omega[k] * p.omega[k];
+    e.kinetic_translational += 0.5 * m * v2;
+    e.kinetic_rotational += 0.5 * inertia * w2;
+    e.kinetic_leapfrog += 0.5 * m * (v2 - ax * ax - ay * ay) + 0.5 * inertia * (w2 - aw * aw);
+  }
+  const PairStepInput in = pair_input(false);
+  e.stored = with_law([&](const auto& law, const auto& history) { return law.stored_energy(in, history); });
+  e.stored += wall_stored_energy(p, walls_, wall_contacts_);
+  return e;
+}
+
+double Simulation::critical_time_step() const {
+  const Particles& p = particles_;
+  const std::size_t n = p.size();
+  double wall_kn = 0.0;
+  for (std::size_t k = 0; k < walls_.size(); ++k)
+    if (wall_active_[k]) wall_kn = std::max(wall_kn, walls_[k].contact.kn);
+  std::vector<double> kt(n), kr(n);
+  with_law([&](const auto& law, const auto& history) {
+    using Law = std::decay_t<decltype(law)>;
+    for (std::size_t q = 0; q < n; ++q) {
+      const double r = p.radius[q];
+      if constexpr (std::is_same_v<Law, HookeHistoryLaw>) {
+        kt[q] = std::max(law.params().kn, wall_kn);
+        kr[q] = law.params().kt * r * r;
+      } else {
+        const ParticleContactParams& pc = law.params().particle;
+        const double width = pc.beta * 2.0 * r;  // common radius < 2 r: conservative rolling stiffness
+        kt[q] = std::max(pc.kn, wall_kn);
+        kr[q] = pc.ks * r * r + pc.kn * width * width / 12.0;
+      }
+    }
+    if constexpr (std::is_same_v<Law, RockContactLaw>) {
+      for (std::size_t k = 0; k < pairs_.size(); ++k) {
+        if (history.state[k] == BondState::none) continue;
+        for (std::int32_t q : {pairs_.i[k], pairs_.j[k]}) {
+          const double r = p.radius[q];
+          const ParticleContactParams& pc = law.params().particle;
+          const double width = pc.beta * 2.0 * r;
+          kt[q] = std::max(kt[q], pc.kn + history.kn_b[k]);
+          kr[q] = std::max(kr[q], (pc.ks + history.ks_b[k]) * r * r + pc.kn * width * width / 12.0 + history.km_b[k]);
+        }
+      }
+    }
+  });
+  double dt = 1e300;
+  for (std::size_t q = 0; q < n; ++q)
+    dt = std::min({dt, std::sqrt(p.mass[q] / kt[q]), std::sqrt(p.inertia[q] / kr[q])});
+  return dt;
+}
+
+void Simulation::check_time_step() const {
+  const double critical = critical_time_step();
+  if (settings_.dt > critical)
+    throw SimulationError("time step " + fmt(settings_.dt) + " s exceeds the critical step " + fmt(critical) +
+                          " s of the stiffest contact (min sqrt(m/k), sqrt(I/k_rot)); the explicit integration " +
+                          "would be unstable: use a time-step factor <= 1 (default 0.2)");
+}
+
+void Simulation::set_time_step(double dt) {
+  const double old = settings_.dt;
+  settings_.dt = dt;
+  try {
+    validate(settings_);
+    check_time_step();
+  } catch (...) {
+    settings_.dt = old;
+    throw;
+  }
+}
+
+std::size_t Simulation::install_bonds(double max_gap, const std::function<bool(std::int32_t, std::int32_t)>& may_bond) {
+  auto* law = std::get_if<RockContactLaw>(&law_);
+  if (!law || !law->bonds_enabled()) throw InputError("bonds need the 'rock' contact law with bonds enabled");
+  if (!(max_gap >= 0 && max_gap < settings_.skin))
+    throw InputError("bond 'max_gap' = " + fmt(max_gap) + " m: allowed 0 <= max_gap < skin = " + fmt(settings_.skin));
+  if (!ready_) setup();
+  const Particles& p = particles_;
+  const std::size_t count = law->install_bonds(pair_input(false), std::get<RockHistory>(history_), max_gap,
+                                               [&](std::int32_t a, std::int32_t b) { return may_bond(p.id[a], p.id[b]); });
+  check_time_step();
+  have_balance_ = false;  // stored energy changed by definition
+  return count;
+}
+
+std::size_t Simulation::contact_count() const {
+  const Particles& p = particles_;
+  const double lx = domain_.length_x(), ly = domain_.length_y();
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const std::int32_t a = pairs_.i[k], b = pairs_.j[k];
+    const double dx = p.x[a] - (p.x[b] + pairs_.image_x[k] * lx);
+    const double dy = p.y[a] - (p.y[b] + pairs_.image_y[k] * ly);
+    const double rs = p.radius[a] + p.radius[b];
+    if (dx * dx + dy * dy < rs * rs) ++count;
+  }
+  return count;
+}
+
+std::size_t Simulation::bond_count(BondState s) const {
+  const auto* h = std::get_if<RockHistory>(&history_);
+  if (!h) return 0;
+  return static_cast<std::size_t>(std::count(h->state.begin(), h->state.end(), s));
+}
+
+std::array<std::size_t, 5> Simulation::failure_counts() const {
+  std::array<std::size_t, 5> counts{};
+  for (const auto& f : failures_) ++counts[static_cast<std::size_t>(f.type)];
+  return counts;
+}
+
+std::vector<ContactSnapshot> Simulation::contacts() const {
+  std::vector<ContactSnapshot> out;
+  const Particles& p = particles_;
+  const double lx = domain_.length_x(), ly = domain_.length_y();
+  const auto* rock = std::get_if<RockHistory>(&history_);
+  const auto* law = std::get_if<RockContactLaw>(&law_);
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const std::int32_t a = pairs_.i[k], b = pairs_.j[k];
+    const double dx = p.x[a] - (p.x[b] + pairs_.image_x[k] * lx);
+    const double dy = p.y[a] - (p.y[b] + pairs_.image_y[k] * ly);
+    const double dist = std::sqrt(dx * dx + dy * dy);
+    const double overlap = p.radius[a] + p.radius[b] - dist;
+    const BondState bond = rock ? rock->state[k] : BondState::none;
+    if (overlap <= 0 && bond == BondState::none) continue;
+    ContactSnapshot c;
+    c.i = a;
+    c.j = b;
+    c.normal = Vec2(dx / dist, dy / dist);
+    const double lever = p.radius[a] - 0.5 * overlap;
+    c.point = Vec2(p.x[a], p.y[a]) - lever * c.normal;
+    c.overlap = overlap;
+    c.branch_x = dx;
+    c.branch_y = dy;
+    const Vec2 f(pair_forces_.fx[k], pair_forces_.fy[k]);
+    c.fn = f.dot(c.normal);
+    c.fs = pair_forces_.shear[k];
+    c.m = pair_forces_.moment[k];
+    c.bond = bond;
+    if (rock && bond == BondState::intact) {
+      c.fn_bond = rock->kn_b[k] * (overlap - rock->overlap0[k]);
+      c.fs_bond = rock->shear_b[k];
+      c.m_bond = rock->moment_b[k];
+    } else if (rock && bond == BondState::broken) {
+      c.fn_bond = law->params().bond.residual_ratio * rock->r_cb[k];
+      c.fs_bond = rock->shear_b[k];
+      c.m_bond = rock->moment_b[k];
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace dem

@@ -1,0 +1,135 @@
+#pragma once
+// A DEM run: particles, the contact law chosen for the scene, walls, and the time-stepping
+// loop. No file or database I/O here; scenes and lab tests drive it from above.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "domain.hpp"
+#include "energy.hpp"
+#include "integrator.hpp"
+#include "laws/hooke_history.hpp"
+#include "laws/rock_contact.hpp"
+#include "pair_step.hpp"
+#include "pair_topology.hpp"
+#include "particles.hpp"
+#include "wall.hpp"
+#include "wall_contacts.hpp"
+
+namespace dem {
+
+// The contact law of a scene, chosen once; each has its own pair loop.
+using ContactLaw = std::variant<HookeHistoryLaw, RockContactLaw>;
+
+struct SimulationSettings {
+  double dt = 0.0;               // time step (s); must not exceed the critical step
+  double local_damping = 0.7;    // PFC local damping coefficient
+  double skin = 0.0;             // Verlet skin (m): pairs closer than this are listed
+  double thickness = 1.0;        // out-of-plane length L (m)
+  int resort_every = 20;         // reorder particles by cell every this many rebuilds (0 = never)
+  int health_interval = 1000;    // steps between NaN / energy-jump checks
+  double energy_jump_tolerance = 0.5;  // unexplained energy gain, relative, that stops a run
+};
+
+// A contact as seen from outside the pair loop (output, fields, analysis).
+struct ContactSnapshot {
+  std::int32_t i = 0, j = 0;      // storage indices
+  Vec2 point{0, 0};               // contact point
+  Vec2 normal{0, 0};              // from j to i
+  double overlap = 0;
+  double fn = 0, fs = 0, m = 0;   // total normal (compression +), shear, moment on i
+  double fn_bond = 0, fs_bond = 0, m_bond = 0;
+  BondState bond = BondState::none;
+  double branch_x = 0, branch_y = 0;  // x_i - x_j (minimum image)
+};
+
+class Simulation {
+ public:
+  Simulation(Particles particles, Domain domain, ContactLaw law, SimulationSettings settings);
+
+  // Walls. Indices are stable; a removed wall stops touching particles.
+  std::size_t add_wall(Wall w);
+  Wall& wall(std::size_t k) { return walls_[k]; }
+  const Wall& wall(std::size_t k) const { return walls_[k]; }
+  std::size_t wall_index(const std::string& name) const;
+  void remove_wall(std::size_t k);
+  const std::vector<Wall>& walls() const { return walls_; }
+
+  // Advances n steps. Between calls the state is at a full step: x_n, v_n, F_n.
+  void advance(std::int64_t n);
+
+  // Bonds every pair with gap <= max_gap whose particles (by persistent id) pass may_bond.
+  // Requires the rock law. Re-checks the time step against the stiffer bonded contacts.
+  std::size_t install_bonds(double max_gap, const std::function<bool(std::int32_t, std::int32_t)>& may_bond);
+
+  // Largest stable step for the current contacts: min over particles of sqrt(m/k) and
+  // sqrt(I/k_rot), with k the particle contact plus its stiffest bond (MODEL-NOTES).
+  double critical_time_step() const;
+  void set_time_step(double dt);
+  double time_step() const { return settings_.dt; }
+  void set_local_damping(double a) { settings_.local_damping = a; }
+
+  const Particles& particles() const { return particles_; }
+  Particles& mutable_particles() { return particles_; }  // for set-up only; call between steps
+  const Domain& domain() const { return domain_; }
+  const ContactLaw& law() const { return law_; }
+  const SimulationSettings& settings() const { return settings_; }
+  double time() const { return time_; }
+  std::int64_t step() const { return step_; }
+  std::int64_t rebuilds() const { return rebuilds_; }
+
+  EnergyLedger energy() const;
+  std::size_t contact_count() const;  // particle pairs in contact (overlap > 0)
+  std::size_t bond_count(BondState s = BondState::intact) const;
+  const std::vector<BondFailure>& failures() const { return failures_; }
+  std::array<std::size_t, 5> failure_counts() const;  // indexed by BondFailureType
+
+  // Every pair that touches or is bonded.
+  std::vector<ContactSnapshot> contacts() const;
+
+ private:
+  void setup();
+  void rebuild();
+  void evaluate_forces(bool update_history);
+  void run_pass(PassMode mode);
+  void move_walls();
+  void health_check();
+  template <class F>
+  decltype(auto) with_law(F&& f);
+  template <class F>
+  decltype(auto) with_law(F&& f) const;
+  void check_time_step() const;
+  PairStepInput pair_input(bool update_history) const;
+
+  Particles particles_;
+  Domain domain_;
+  ContactLaw law_;
+  SimulationSettings settings_;
+  std::vector<Wall> walls_;
+  std::vector<bool> wall_active_;
+
+  // Pair state: topology, per-law history, per-pair forces.
+  PairTopology pairs_;
+  std::variant<HookeHistory, RockHistory> history_;
+  PairForces pair_forces_;
+  WallContacts wall_contacts_;
+  ExternalForces external_;
+  std::vector<double> x_ref_, y_ref_;
+  std::vector<Vec2> wall_ref_;
+
+  bool ready_ = false;
+  bool rebuild_due_ = false;
+  std::int64_t step_ = 0;
+  double time_ = 0.0;
+  std::int64_t rebuilds_ = 0;
+  PassTally last_pass_;
+  EnergyLedger ledger_;           // cumulative dissipation and work
+  double last_balance_ = 0.0;
+  bool have_balance_ = false;
+  std::vector<BondFailure> failures_;
+};
+
+}  // namespace dem

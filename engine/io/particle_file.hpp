@@ -1,0 +1,20 @@
+#pragma once
+// Text particle files: one `x y r` line per disk (metres), '#' header lines, and an optional
+// `# box_periodic_xy xlo xhi ylo yhi` header (the format of ../shared/bench/scene_*.txt).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/domain.hpp"
+
+namespace dem {
+
+struct ParticleFile {
+  std::vector<double> x, y, r;
+  std::optional<Domain> periodic_box;
+};
+
+// Throws InputError naming the file and line on malformed input.
+ParticleFile read_particle_file(const std::string& path);
+
+}  // namespace dem

@@ -1,0 +1,6 @@
+dem_add_test_suite(engine_unit_tests LABEL unit
+  SOURCES neighbour_search_test.cpp
+  LIBS dem_engine)
+dem_add_test_suite(engine_verification_tests LABEL verification
+  SOURCES lammps_scene_a_test.cpp
+  LIBS dem_engine)
