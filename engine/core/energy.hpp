@@ -1,6 +1,6 @@
 #pragma once
 // Energy accounting of a run. With linear springs and velocity Verlet the sum
-// kinetic_leapfrog + stored + dissipated - wall_work stays constant up to the small error of
+// kinetic_leapfrog + stored + dissipated - external_work stays constant up to the small error of
 // contacts that open or close within a step; energy_balance() returns that sum.
 namespace dem {
 
@@ -13,11 +13,11 @@ struct EnergyLedger {
   double rolling = 0.0;                // dissipated by the rolling-resistance limit, cumulative
   double bond = 0.0;                   // released by bond failures and post-failure slip, cumulative
   double damping = 0.0;                // removed by local damping, cumulative
-  double wall_work = 0.0;              // work done by the walls on the particles, cumulative
+  double external_work = 0.0;          // work done on the particles by walls and applied loads, cumulative
 
   double kinetic() const { return kinetic_translational + kinetic_rotational; }
   double dissipated() const { return friction + rolling + bond + damping; }
-  double energy_balance() const { return kinetic_leapfrog + stored + dissipated() - wall_work; }
+  double energy_balance() const { return kinetic_leapfrog + stored + dissipated() - external_work; }
 };
 
 }  // namespace dem

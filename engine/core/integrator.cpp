@@ -29,7 +29,7 @@ PassTally pass(Particles& p, const PairTopology& t, const PairForces& pf, Extern
   const std::int32_t* __restrict jb = t.j_begin.data();
   const std::int32_t* __restrict jp = t.j_pairs.data();
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n_chunks > 1)
   for (std::int64_t c = 0; c < static_cast<std::int64_t>(n_chunks); ++c) {
     PassTally tally;
     const std::size_t begin = static_cast<std::size_t>(c) * kParticleChunk;

@@ -90,7 +90,7 @@ void find_pairs(const Particles& p, const Domain& d, const CellGrid& g, double s
   std::vector<std::vector<std::int32_t>> bi(nthreads), bj(nthreads);
   std::vector<std::vector<std::int8_t>> bix(nthreads), biy(nthreads);
 
-#pragma omp parallel
+#pragma omp parallel if (n > 2048)
   {
     const int t = omp_get_thread_num();
     std::vector<Candidate> found;

@@ -57,7 +57,8 @@ template <class Body>
 PairStepTally for_each_chunk(std::size_t n, Body&& body) {
   const std::size_t n_chunks = (n + kPairChunk - 1) / kPairChunk;
   std::vector<PairStepTally> tallies(n_chunks);
-#pragma omp parallel for schedule(static)
+// A single chunk runs on the calling thread: no fork/join for small scenes.
+#pragma omp parallel for schedule(static) if (n_chunks > 1)
   for (std::int64_t c = 0; c < static_cast<std::int64_t>(n_chunks); ++c) {
     const std::size_t begin = static_cast<std::size_t>(c) * kPairChunk;
     const std::size_t end = std::min(n, begin + kPairChunk);

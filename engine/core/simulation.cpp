@@ -65,6 +65,7 @@ Simulation::Simulation(Particles particles, Domain domain, ContactLaw law, Simul
     history_ = RockHistory{};
   external_.resize(particles_.size());
   check_time_step();
+  setup();
 }
 
 std::size_t Simulation::add_wall(Wall w) {
@@ -73,9 +74,18 @@ std::size_t Simulation::add_wall(Wall w) {
   wall_active_.push_back(true);
   wall_ref_.push_back(walls_.back().a);
   external_.any = true;
-  rebuild_due_ = true;
   check_time_step();
+  setup();
   return walls_.size() - 1;
+}
+
+void Simulation::set_load(std::int32_t id, Vec2 force, double torque) {
+  if (id < 0 || static_cast<std::size_t>(id) >= particles_.size())
+    throw InputError("load on particle " + std::to_string(id) + ": no such particle");
+  std::erase_if(loads_, [id](const Load& l) { return l.id == id; });
+  if (force.norm() > 0 || torque != 0) loads_.push_back({id, force, torque});
+  external_.any = true;
+  setup();  // F_n must include the load before the next half kick
 }
 
 std::size_t Simulation::wall_index(const std::string& name) const {
@@ -91,18 +101,20 @@ void Simulation::remove_wall(std::size_t k) {
   walls_[k].contacts = 0;
   walls_[k].velocity = Vec2::Zero();
   walls_[k].servo.reset();
-  rebuild_due_ = true;
+  setup();
 }
 
 PairStepInput Simulation::pair_input(bool update_history) const {
   return PairStepInput{particles_, pairs_, domain_, settings_.dt, time_, step_, settings_.thickness, update_history};
 }
 
+// Builds the pair lists and evaluates the forces of the current state without moving
+// anything, so that the state is a consistent full step. Called whenever the scene changes.
 void Simulation::setup() {
   rebuild();
   evaluate_forces(false);
   run_pass({true, false, false});
-  ready_ = true;
+  have_balance_ = false;
 }
 
 void Simulation::rebuild() {
@@ -150,9 +162,22 @@ void Simulation::evaluate_forces(bool update_history) {
   ledger_.rolling += tally.rolling_dissipated;
   ledger_.bond += tally.bond_dissipated;
   failures_.insert(failures_.end(), tally.failures.begin(), tally.failures.end());
+  if (!loads_.empty()) {
+    const auto index = particles_.index_of_id();
+    for (const Load& l : loads_) {
+      const auto q = static_cast<std::size_t>(index[static_cast<std::size_t>(l.id)]);
+      external_.fx[q] += l.force.x();
+      external_.fy[q] += l.force.y();
+      external_.torque[q] += l.torque;
+      // Work of the load over the step, with the same telescoping as the walls' work.
+      if (update_history) ledger_.external_work += settings_.dt * (l.force.x() * particles_.vx[q] + l.force.y() * particles_.vy[q] + l.torque * particles_.omega[q]);
+    }
+  }
   if (!walls_.empty()) {
-    ledger_.friction += compute_wall_forces(particles_, walls_, wall_contacts_, settings_.dt, update_history,
-                                            external_.fx, external_.fy, external_.torque);
+    const WallDissipation d = compute_wall_forces(particles_, walls_, wall_contacts_, settings_.dt, update_history,
+                                                  external_.fx, external_.fy, external_.torque);
+    ledger_.friction += d.friction;
+    ledger_.rolling += d.rolling;
     for (std::size_t k = 0; k < walls_.size(); ++k) {
       if (!wall_active_[k]) continue;
       Wall& w = walls_[k];
@@ -160,7 +185,7 @@ void Simulation::evaluate_forces(bool update_history) {
       update_servo(w, settings_.thickness, settings_.dt);
       // Work on the particles: F_n . dt (v_{n-1/2} + v_{n+1/2}) / 2 telescopes to the
       // trapezoidal work that velocity Verlet conserves.
-      if (update_history) ledger_.wall_work += -w.force.dot(0.5 * settings_.dt * (before + w.velocity));
+      if (update_history) ledger_.external_work += -w.force.dot(0.5 * settings_.dt * (before + w.velocity));
     }
   }
 }
@@ -195,7 +220,6 @@ void Simulation::run_pass(PassMode mode) {
 }
 
 void Simulation::advance(std::int64_t n) {
-  if (!ready_) setup();
   std::int64_t done = 0;
   while (done < n) {
     const std::int64_t chunk = std::min<std::int64_t>(n - done, settings_.health_interval);
@@ -225,7 +249,7 @@ void Simulation::health_check() {
   const double balance = e.energy_balance();
   if (have_balance_) {
     const double gain = balance - last_balance_;
-    const double scale = std::max({e.kinetic() + e.stored, std::fabs(e.wall_work), 1e-300});
+    const double scale = std::max({e.kinetic() + e.stored, std::fabs(e.external_work), 1e-300});
     if (gain > settings_.energy_jump_tolerance * scale) {
       std::size_t hot = 0;
       double hot_ke = -1;
@@ -265,33 +289,40 @@ EnergyLedger Simulation::energy() const {
 double Simulation::critical_time_step() const {
   const Particles& p = particles_;
   const std::size_t n = p.size();
-  double wall_kn = 0.0;
-  for (std::size_t k = 0; k < walls_.size(); ++k)
-    if (wall_active_[k]) wall_kn = std::max(wall_kn, walls_[k].contact.kn);
+  const double r_max = *std::max_element(p.radius.begin(), p.radius.end());
   std::vector<double> kt(n), kr(n);
+  // Rotational stiffness of a contact: the shear spring at lever r plus the rolling spring of
+  // width beta * rc, where rc = 2 r R/(r + R) is largest against the biggest particle
+  // (and 2 r against a wall).
+  auto rotational = [](const ParticleContactParams& c, double r, double rc) {
+    const double width = c.beta * rc;
+    return c.ks * r * r + c.kn * width * width / 12.0;
+  };
   with_law([&](const auto& law, const auto& history) {
     using Law = std::decay_t<decltype(law)>;
     for (std::size_t q = 0; q < n; ++q) {
       const double r = p.radius[q];
       if constexpr (std::is_same_v<Law, HookeHistoryLaw>) {
-        kt[q] = std::max(law.params().kn, wall_kn);
+        kt[q] = law.params().kn;
         kr[q] = law.params().kt * r * r;
       } else {
-        const ParticleContactParams& pc = law.params().particle;
-        const double width = pc.beta * 2.0 * r;  // common radius < 2 r: conservative rolling stiffness
-        kt[q] = std::max(pc.kn, wall_kn);
-        kr[q] = pc.ks * r * r + pc.kn * width * width / 12.0;
+        kt[q] = law.params().particle.kn;
+        kr[q] = rotational(law.params().particle, r, common_radius(r, r_max));
+      }
+      for (std::size_t w = 0; w < walls_.size(); ++w) {
+        if (!wall_active_[w]) continue;
+        kt[q] = std::max(kt[q], walls_[w].contact.kn);
+        kr[q] = std::max(kr[q], rotational(walls_[w].contact, r, 2.0 * r));
       }
     }
     if constexpr (std::is_same_v<Law, RockContactLaw>) {
+      const ParticleContactParams& pc = law.params().particle;
       for (std::size_t k = 0; k < pairs_.size(); ++k) {
         if (history.state[k] == BondState::none) continue;
         for (std::int32_t q : {pairs_.i[k], pairs_.j[k]}) {
           const double r = p.radius[q];
-          const ParticleContactParams& pc = law.params().particle;
-          const double width = pc.beta * 2.0 * r;
           kt[q] = std::max(kt[q], pc.kn + history.kn_b[k]);
-          kr[q] = std::max(kr[q], (pc.ks + history.ks_b[k]) * r * r + pc.kn * width * width / 12.0 + history.km_b[k]);
+          kr[q] = std::max(kr[q], rotational(pc, r, common_radius(r, r_max)) + history.ks_b[k] * r * r + history.km_b[k]);
         }
       }
     }
@@ -327,12 +358,11 @@ std::size_t Simulation::install_bonds(double max_gap, const std::function<bool(s
   if (!law || !law->bonds_enabled()) throw InputError("bonds need the 'rock' contact law with bonds enabled");
   if (!(max_gap >= 0 && max_gap < settings_.skin))
     throw InputError("bond 'max_gap' = " + fmt(max_gap) + " m: allowed 0 <= max_gap < skin = " + fmt(settings_.skin));
-  if (!ready_) setup();
   const Particles& p = particles_;
   const std::size_t count = law->install_bonds(pair_input(false), std::get<RockHistory>(history_), max_gap,
                                                [&](std::int32_t a, std::int32_t b) { return may_bond(p.id[a], p.id[b]); });
   check_time_step();
-  have_balance_ = false;  // stored energy changed by definition
+  setup();
   return count;
 }
 

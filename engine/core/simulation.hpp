@@ -61,6 +61,10 @@ class Simulation {
   // Advances n steps. Between calls the state is at a full step: x_n, v_n, F_n.
   void advance(std::int64_t n);
 
+  // A constant force and torque applied to a particle (by persistent id) at every step,
+  // e.g. a load in a test; zero removes it.
+  void set_load(std::int32_t id, Vec2 force, double torque);
+
   // Bonds every pair with gap <= max_gap whose particles (by persistent id) pass may_bond.
   // Requires the rock law. Re-checks the time step against the stiffer bonded contacts.
   std::size_t install_bonds(double max_gap, const std::function<bool(std::int32_t, std::int32_t)>& may_bond);
@@ -120,7 +124,6 @@ class Simulation {
   std::vector<double> x_ref_, y_ref_;
   std::vector<Vec2> wall_ref_;
 
-  bool ready_ = false;
   bool rebuild_due_ = false;
   std::int64_t step_ = 0;
   double time_ = 0.0;
@@ -130,6 +133,12 @@ class Simulation {
   double last_balance_ = 0.0;
   bool have_balance_ = false;
   std::vector<BondFailure> failures_;
+  struct Load {
+    std::int32_t id;
+    Vec2 force;
+    double torque;
+  };
+  std::vector<Load> loads_;
 };
 
 }  // namespace dem

@@ -14,11 +14,11 @@ Vec2 closest_point_on_segment(const Vec2& a, const Vec2& b, const Vec2& q) {
 
 void rebuild_wall_contacts(const Particles& p, const std::vector<Wall>& walls, const std::vector<bool>& active,
                            double skin, WallContacts& c, const std::vector<std::int32_t>* remap) {
-  std::map<std::pair<std::int32_t, std::int32_t>, double> kept;  // (particle, wall) -> shear
+  std::map<std::pair<std::int32_t, std::int32_t>, std::pair<double, double>> kept;  // (particle, wall) -> springs
   for (std::size_t k = 0; k < c.size(); ++k) {
-    if (c.shear[k] == 0.0) continue;
+    if (c.shear[k] == 0.0 && c.moment[k] == 0.0) continue;
     const std::int32_t q = remap ? (*remap)[static_cast<std::size_t>(c.particle[k])] : c.particle[k];
-    kept[{q, c.wall[k]}] = c.shear[k];
+    kept[{q, c.wall[k]}] = {c.shear[k], c.moment[k]};
   }
   c.clear();
   for (std::size_t q = 0; q < p.size(); ++q) {
@@ -30,13 +30,14 @@ void rebuild_wall_contacts(const Particles& p, const std::vector<Wall>& walls, c
         c.particle.push_back(static_cast<std::int32_t>(q));
         c.wall.push_back(static_cast<std::int32_t>(w));
         auto it = kept.find({static_cast<std::int32_t>(q), static_cast<std::int32_t>(w)});
-        c.shear.push_back(it == kept.end() ? 0.0 : it->second);
+        c.shear.push_back(it == kept.end() ? 0.0 : it->second.first);
+        c.moment.push_back(it == kept.end() ? 0.0 : it->second.second);
       }
     }
   }
 }
 
-double compute_wall_forces(const Particles& p, std::vector<Wall>& walls, WallContacts& c, double dt,
+WallDissipation compute_wall_forces(const Particles& p, std::vector<Wall>& walls, WallContacts& c, double dt,
                            bool update_history, std::vector<double>& ext_fx, std::vector<double>& ext_fy,
                            std::vector<double>& ext_torque) {
   for (auto& w : walls) {
@@ -45,7 +46,7 @@ double compute_wall_forces(const Particles& p, std::vector<Wall>& walls, WallCon
     w.contacts = 0;
   }
   const double step = update_history ? dt : 0.0;
-  double dissipated = 0.0;
+  WallDissipation dissipated;
   for (std::size_t k = 0; k < c.size(); ++k) {
     const std::int32_t q = c.particle[k];
     Wall& w = walls[static_cast<std::size_t>(c.wall[k])];
@@ -55,9 +56,12 @@ double compute_wall_forces(const Particles& p, std::vector<Wall>& walls, WallCon
     const double dist = d.norm();
     const double r = p.radius[q];
     const double overlap = r - dist;
-    if (overlap <= 0.0 || dist == 0.0) {
-      dissipated += 0.5 * c.shear[k] * c.shear[k] / w.contact.ks;  // contact opened
-      c.shear[k] = 0.0;
+    const double width = w.contact.beta * 2.0 * r;  // B_p = beta * (2 r)
+    const double kr = w.contact.kn * width * width / 12.0;
+    if (overlap <= 0.0 || dist == 0.0) {  // contact opened: its springs' energy is released
+      dissipated.friction += spring_energy(c.shear[k], 1.0 / w.contact.ks);
+      if (kr > 0) dissipated.rolling += spring_energy(c.moment[k], 1.0 / kr);
+      c.shear[k] = c.moment[k] = 0.0;
       continue;
     }
     const Vec2 n = d / dist;  // from the wall to the particle
@@ -67,11 +71,17 @@ double compute_wall_forces(const Particles& p, std::vector<Wall>& walls, WallCon
     const double fn = w.contact.kn * overlap;
     const SlipSpring s = slip_spring(c.shear[k], w.contact.ks, 1.0 / w.contact.ks, dus, w.contact.mu * fn);
     c.shear[k] = s.force;
-    dissipated += s.dissipated;
+    dissipated.friction += s.dissipated;
+    double moment = 0.0;
+    if (kr > 0) {
+      const SlipSpring roll = slip_spring(c.moment[k], kr, 1.0 / kr, step * p.omega[q], fn * width / 6.0);
+      c.moment[k] = moment = roll.force;
+      dissipated.rolling += roll.dissipated;
+    }
     const Vec2 f = fn * n + s.force * t;  // on the particle
     ext_fx[q] += f.x();
     ext_fy[q] += f.y();
-    ext_torque[q] += -r * s.force;
+    ext_torque[q] += -r * s.force + moment;
     w.force -= f;
     const Vec2 arm = cp - w.midpoint();
     w.torque -= arm.x() * f.y() - arm.y() * f.x();
@@ -87,7 +97,10 @@ double wall_stored_energy(const Particles& p, const std::vector<Wall>& walls, co
     const Wall& w = walls[static_cast<std::size_t>(c.wall[k])];
     const Vec2 pos(p.x[q], p.y[q]);
     const double overlap = p.radius[q] - (pos - closest_point_on_segment(w.a, w.b, pos)).norm();
-    if (overlap > 0) e += 0.5 * w.contact.kn * overlap * overlap + spring_energy(c.shear[k], 1.0 / w.contact.ks);
+    if (overlap <= 0) continue;
+    e += 0.5 * w.contact.kn * overlap * overlap + spring_energy(c.shear[k], 1.0 / w.contact.ks);
+    const double width = w.contact.beta * 2.0 * p.radius[q];
+    if (width > 0) e += spring_energy(c.moment[k], 12.0 / (w.contact.kn * width * width));
   }
   return e;
 }

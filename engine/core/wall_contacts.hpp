@@ -12,9 +12,10 @@ namespace dem {
 struct WallContacts {
   std::vector<std::int32_t> wall, particle;  // sorted by (particle, wall)
   std::vector<double> shear;                 // shear spring force on the particle along t
+  std::vector<double> moment;                // rolling moment on the particle
 
   std::size_t size() const { return wall.size(); }
-  void clear() { wall.clear(); particle.clear(); shear.clear(); }
+  void clear() { wall.clear(); particle.clear(); shear.clear(); moment.clear(); }
 };
 
 // Rebuilds the candidate list, carrying shear history of pairs that persist.
@@ -25,10 +26,15 @@ void rebuild_wall_contacts(const Particles& p, const std::vector<Wall>& walls, c
 // Energy stored in the wall contacts' springs.
 double wall_stored_energy(const Particles& p, const std::vector<Wall>& walls, const WallContacts& contacts);
 
+// Energy dissipated by the wall contacts in one step.
+struct WallDissipation {
+  double friction = 0.0, rolling = 0.0;
+};
+
 // Forces of one step: adds each contact's force and torque to the particle's external force
-// arrays, and records force, torque and contact count on each wall. Returns the energy the
-// Coulomb slip dissipated.
-double compute_wall_forces(const Particles& p, std::vector<Wall>& walls, WallContacts& contacts, double dt,
+// arrays, and records force, torque and contact count on each wall. A wall is read as a disk
+// of infinite radius, so the pair's common radius 2 r1 r2/(r1 + r2) becomes 2 r.
+WallDissipation compute_wall_forces(const Particles& p, std::vector<Wall>& walls, WallContacts& contacts, double dt,
                            bool update_history, std::vector<double>& ext_fx, std::vector<double>& ext_fy,
                            std::vector<double>& ext_torque);
 

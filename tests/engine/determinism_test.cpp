@@ -1,0 +1,65 @@
+// The same scene gives bitwise-identical states on 1 and 2 threads: bonds breaking, walls,
+// rolling resistance, neighbour rebuilds and particle reordering included.
+#include <catch2/catch.hpp>
+
+#include <omp.h>
+
+#include "io/particle_file.hpp"
+#include "test_scenes.hpp"
+
+using namespace dem;
+
+namespace {
+struct Final {
+  Particles p;
+  EnergyLedger e;
+  std::vector<BondFailure> failures;
+  std::int64_t rebuilds;
+};
+
+Final run_on(int threads) {
+  omp_set_num_threads(threads);
+  const ParticleFile f = read_particle_file(DEM_TEST_DATA "/scene_3000.txt");
+  Particles p;
+  for (std::size_t k = 0; k < f.x.size(); ++k) p.add(f.x[k], f.y[k], f.r[k], 2700, 1);
+  // Table 1 bonds on the over-compressed packing: bonds break as it relaxes.
+  SimulationSettings s = testing::settings(1e-8, 0.3, 0.1e-3);
+  s.resort_every = 2;
+  Simulation sim(p, Domain::open(), testing::particle_law(1.0, 1.5, true), s);
+  sim.install_bonds(0.0, [](std::int32_t a, std::int32_t b) { return (a + b) % 5 != 0; });
+  sim.set_time_step(0.2 * sim.critical_time_step());
+  const double box = f.periodic_box->length_x();
+  Wall piston = make_wall("piston", Vec2(-0.01, box + 0.5e-3), Vec2(box + 0.01, box + 0.5e-3), Vec2(0, 0));
+  piston.velocity = Vec2(0, -2.0);
+  sim.add_wall(piston);
+  sim.add_wall(make_wall("floor", Vec2(-0.01, -0.5e-3), Vec2(box + 0.01, -0.5e-3), Vec2(0, 1)));
+  sim.advance(3000);
+  Final out{sim.particles(), sim.energy(), sim.failures(), sim.rebuilds()};
+  omp_set_num_threads(omp_get_num_procs());
+  return out;
+}
+}  // namespace
+
+TEST_CASE("one and two threads give bitwise-identical final states", "[determinism]") {
+  const Final a = run_on(1);
+  const Final b = run_on(2);
+  REQUIRE(a.rebuilds > 2);
+  REQUIRE(!a.failures.empty());
+  CHECK(a.p.id == b.p.id);
+  CHECK(a.p.x == b.p.x);
+  CHECK(a.p.y == b.p.y);
+  CHECK(a.p.vx == b.p.vx);
+  CHECK(a.p.vy == b.p.vy);
+  CHECK(a.p.omega == b.p.omega);
+  CHECK(a.p.theta == b.p.theta);
+  CHECK(a.e.stored == b.e.stored);
+  CHECK(a.e.friction == b.e.friction);
+  CHECK(a.e.damping == b.e.damping);
+  CHECK(a.e.bond == b.e.bond);
+  REQUIRE(a.failures.size() == b.failures.size());
+  for (std::size_t k = 0; k < a.failures.size(); ++k) {
+    CHECK(a.failures[k].id_i == b.failures[k].id_i);
+    CHECK(a.failures[k].step == b.failures[k].step);
+    CHECK(a.failures[k].fn == b.failures[k].fn);
+  }
+}
