@@ -1,1 +1,12 @@
-# populated by its module
+# The results database (SQLite), shared by `calibrate` and `study`: campaigns, runs with their
+# outcomes, series, failure events and artifacts, and calibration evaluations.
+# Users include it as "store/results_db.hpp".
+add_library(dem_store STATIC
+  sqlite_handle.cpp
+  schema.cpp
+  stable_hash.cpp
+  query_format.cpp
+  results_db.cpp
+)
+target_include_directories(dem_store PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(dem_store PUBLIC dem_flags SQLite::SQLite3 nlohmann_json::nlohmann_json)

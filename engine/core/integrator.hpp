@@ -1,9 +1,13 @@
 #pragma once
 // Velocity Verlet (LAMMPS fix nve/sphere, disc) with PFC-style local non-viscous damping.
-// One pass over the particles gathers each particle's pair forces in a fixed order (as i,
-// then as j), adds wall forces, applies damping, and performs the kicks and the drift that
-// the caller asks for. A fused pass (final half kick of step n, then the first half kick and
-// drift of step n+1) gives bitwise the same numbers as the two halves run separately.
+// For one particle: gather its pair forces in a fixed order (as i, then as j), add wall and
+// load forces, apply damping, and perform the kicks and the drift the mode asks for. The
+// state is read from one buffer and written to another (or the same one): the fused step
+// (final half kick of step n, first half kick and drift of step n+1) then runs beside the
+// pair loop of later particles, and gives bitwise the same numbers as the two halves run
+// separately in place.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -19,17 +23,12 @@ struct IntegratorSettings {
 
 // What a pass does.
 struct PassMode {
-  bool gather = true;   // sum pair and wall forces into the particle force arrays
+  bool gather = true;   // sum pair and wall forces into the particle's force
   bool final = true;    // v_n = v_{n-1/2} + dt/2 F_n/m (completes a step)
   bool initial = true;  // v_{n+1/2} = v_n + dt/2 F_n/m, x_{n+1} = x_n + dt v_{n+1/2}
 };
 
-struct PassTally {
-  double damping_dissipated = 0.0;     // local damping work over the step (>= 0 on average)
-  double max_displacement_sq = 0.0;    // since the last neighbour rebuild (after `initial`)
-};
-
-// External forces (walls) live in ext_*; the pass reads them and resets them to zero.
+// Forces from walls and applied loads, added once and reset by the pass.
 struct ExternalForces {
   std::vector<double> fx, fy, torque;
   bool any = false;
@@ -38,8 +37,137 @@ struct ExternalForces {
   }
 };
 
-PassTally particle_pass(Particles& p, const PairTopology& pairs, const PairForces& forces, bool pair_moments,
-                        ExternalForces& ext, const IntegratorSettings& s, PassMode mode,
-                        const std::vector<double>& x_ref, const std::vector<double>& y_ref);
+// Per-particle factors of the half kicks, as LAMMPS fix nve/sphere computes them:
+// dt/2 / m and (dt/2 / 0.5) / (r^2 m) (disc inertia). Precomputed when dt or the particle
+// order changes: the same values as computing them each step, without the divisions.
+struct KickFactors {
+  std::vector<double> velocity, spin;
+  void compute(const Particles& p, double dt);
+};
+
+// The moving state of all particles, as raw arrays (read and written buffers may coincide).
+struct Kinematics {
+  double* x;
+  double* y;
+  double* vx;
+  double* vy;
+  double* omega;
+  double* theta;
+  static Kinematics of(Particles& p) {
+    return {p.x.data(), p.y.data(), p.vx.data(), p.vy.data(), p.omega.data(), p.theta.data()};
+  }
+};
+
+// Everything the pass reads besides the kinematics.
+struct PassInputs {
+  const PairTopology* pairs;
+  const PairForces* forces;
+  ExternalForces* external;
+  const KickFactors* kicks;
+  const double* radius;
+  const double* x_ref;      // positions at the last neighbour rebuild
+  const double* y_ref;
+  double* fx;               // stored total force (read when not gathering, written when needed later)
+  double* fy;
+  double* torque;
+  double* damping_work;     // per-particle cumulative energy removed by local damping
+  double dt;
+  double local_damping;
+};
+
+// PFC local damping: a force -a |F| sign(v) per degree of freedom.
+inline double local_damping_force(double a, double f, double v) {
+  return v > 0.0 ? -a * std::fabs(f) : (v < 0.0 ? a * std::fabs(f) : 0.0);
+}
+
+// One particle; returns its squared displacement since the last rebuild (0 unless kInitial).
+template <bool kGather, bool kFinal, bool kInitial, bool kMoments, bool kExternal>
+inline double integrate_particle(const PassInputs& c, std::size_t q, const Kinematics& in, const Kinematics& out) {
+  const double dtfm = c.kicks->velocity[q], dtirotate = c.kicks->spin[q];
+  double vx = in.vx[q], vy = in.vy[q], w = in.omega[q];
+  double fx, fy, tq;
+  if constexpr (kGather) {
+    const PairTopology& t = *c.pairs;
+    const double* __restrict pfx = c.forces->fx.data();
+    const double* __restrict pfy = c.forces->fy.data();
+    const double* __restrict psh = c.forces->shear.data();
+    const double* __restrict pmo = c.forces->moment.data();
+    double sx = 0.0, sy = 0.0, ss = 0.0, sm = 0.0;
+    for (std::int32_t k = t.i_begin[q]; k < t.i_begin[q + 1]; ++k) {
+      sx += pfx[k];
+      sy += pfy[k];
+      ss += psh[k];
+      if constexpr (kMoments) sm += pmo[k];
+    }
+    for (std::int32_t u = t.j_begin[q]; u < t.j_begin[q + 1]; ++u) {
+      const std::int32_t k = t.j_pairs[u];
+      sx -= pfx[k];
+      sy -= pfy[k];
+      ss += psh[k];
+      if constexpr (kMoments) sm -= pmo[k];
+    }
+    fx = sx;
+    fy = sy;
+    tq = -c.radius[q] * ss + sm;  // shear forces act with the radius as lever arm on both disks
+    if constexpr (kExternal) {
+      ExternalForces& e = *c.external;
+      fx += e.fx[q];
+      fy += e.fy[q];
+      tq += e.torque[q];
+      e.fx[q] = e.fy[q] = e.torque[q] = 0.0;
+    }
+    if (c.local_damping > 0.0) {
+      const double a = c.local_damping;
+      const double dfx = local_damping_force(a, fx, vx);
+      const double dfy = local_damping_force(a, fy, vy);
+      const double dtq = local_damping_force(a, tq, w);
+      fx += dfx;
+      fy += dfy;
+      tq += dtq;
+      if constexpr (kFinal) {
+        // Work of the damping force at the full-step velocity over one step.
+        const double vxn = vx + dtfm * fx, vyn = vy + dtfm * fy, wn = w + dtirotate * tq;
+        c.damping_work[q] -= c.dt * (dfx * vxn + dfy * vyn + dtq * wn);
+      }
+    }
+    // A fused pass uses the force at once; it is stored only where a later pass needs it.
+    if constexpr (!(kFinal && kInitial)) {
+      c.fx[q] = fx;
+      c.fy[q] = fy;
+      c.torque[q] = tq;
+    }
+  } else {
+    fx = c.fx[q];
+    fy = c.fy[q];
+    tq = c.torque[q];
+  }
+  if constexpr (kFinal) {
+    vx += dtfm * fx;
+    vy += dtfm * fy;
+    w += dtirotate * tq;
+  }
+  double x = in.x[q], y = in.y[q], th = in.theta[q], moved = 0.0;
+  if constexpr (kInitial) {
+    vx += dtfm * fx;
+    vy += dtfm * fy;
+    x += c.dt * vx;
+    y += c.dt * vy;
+    w += dtirotate * tq;
+    th += c.dt * w;
+    const double ux = x - c.x_ref[q], uy = y - c.y_ref[q];
+    moved = ux * ux + uy * uy;
+  }
+  out.x[q] = x;
+  out.y[q] = y;
+  out.vx[q] = vx;
+  out.vy[q] = vy;
+  out.omega[q] = w;
+  out.theta[q] = th;
+  return moved;
+}
+
+// A pass over particles [begin, end) in place; returns the largest squared displacement.
+double integrate_range(const PassInputs& c, PassMode mode, bool pair_moments, const Kinematics& state,
+                       std::size_t begin, std::size_t end);
 
 }  // namespace dem

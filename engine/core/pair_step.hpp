@@ -10,10 +10,6 @@
 
 namespace dem {
 
-// Pairs are processed in fixed chunks of this size; per-chunk tallies are combined in chunk
-// order, so every sum is the same whatever the number of threads.
-inline constexpr std::size_t kPairChunk = 2048;
-
 struct PairStepInput {
   const Particles& particles;
   const PairTopology& pairs;
@@ -36,7 +32,8 @@ struct BondFailure {
   double fn = 0, fs = 0, m = 0; // bond forces at failure (N, N, N m)
 };
 
-// Energy and events of one evaluation, summed over chunks in chunk order.
+// Energy and events of one evaluation of a range of pairs; ranges are combined in a fixed
+// order, so every sum is the same whatever the number of threads.
 struct PairStepTally {
   double friction_dissipated = 0;  // Coulomb slip of particle contacts
   double rolling_dissipated = 0;   // rolling-limit slip of particle contacts
@@ -50,23 +47,5 @@ struct PairStepTally {
     failures.insert(failures.end(), o.failures.begin(), o.failures.end());
   }
 };
-
-// Runs body(chunk_index, begin, end, tally) over fixed chunks of n items in parallel and
-// returns the tallies combined in chunk order.
-template <class Body>
-PairStepTally for_each_chunk(std::size_t n, Body&& body) {
-  const std::size_t n_chunks = (n + kPairChunk - 1) / kPairChunk;
-  std::vector<PairStepTally> tallies(n_chunks);
-// A single chunk runs on the calling thread: no fork/join for small scenes.
-#pragma omp parallel for schedule(static) if (n_chunks > 1)
-  for (std::int64_t c = 0; c < static_cast<std::int64_t>(n_chunks); ++c) {
-    const std::size_t begin = static_cast<std::size_t>(c) * kPairChunk;
-    const std::size_t end = std::min(n, begin + kPairChunk);
-    body(begin, end, tallies[static_cast<std::size_t>(c)]);
-  }
-  PairStepTally total;
-  for (const auto& t : tallies) total.add(t);
-  return total;
-}
 
 }  // namespace dem

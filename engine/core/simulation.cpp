@@ -8,6 +8,8 @@
 #include "history_carry.hpp"
 #include "neighbour_search.hpp"
 
+#include <omp.h>
+
 namespace dem {
 
 namespace {
@@ -119,6 +121,13 @@ void Simulation::setup() {
 
 void Simulation::rebuild() {
   Particles& p = particles_;
+  // Fold per-particle damping work into the ledger (in index order) before any reordering.
+  for (double& wk : damping_work_) {
+    ledger_.damping += wk;
+    wk = 0.0;
+  }
+  damping_work_.resize(p.size(), 0.0);
+  for (auto* v : {&next_x_, &next_y_, &next_vx_, &next_vy_, &next_omega_, &next_theta_}) v->resize(p.size());
   wrap_positions(p, domain_);
   double r_max = 0.0;
   for (double r : p.radius) r_max = std::max(r_max, r);
@@ -148,6 +157,7 @@ void Simulation::rebuild() {
   pair_forces_.resize(pairs_.size());
   rebuild_wall_contacts(p, walls_, wall_active_, settings_.skin, wall_contacts_, map);
 
+  kicks_.compute(p, settings_.dt);
   x_ref_ = p.x;
   y_ref_ = p.y;
   for (std::size_t k = 0; k < walls_.size(); ++k) wall_ref_[k] = walls_[k].a;
@@ -156,12 +166,13 @@ void Simulation::rebuild() {
 }
 
 void Simulation::evaluate_forces(bool update_history) {
-  const PairStepInput in = pair_input(update_history);
-  PairStepTally tally = with_law([&](const auto& law, auto& history) { return law.compute(in, history, pair_forces_); });
-  ledger_.friction += tally.friction_dissipated;
-  ledger_.rolling += tally.rolling_dissipated;
-  ledger_.bond += tally.bond_dissipated;
-  failures_.insert(failures_.end(), tally.failures.begin(), tally.failures.end());
+  apply_external_forces(update_history);
+  compute_pair_forces(update_history);
+  merge_tallies();
+}
+
+// Loads and walls: forces into the external arrays, servo updates, and their work.
+void Simulation::apply_external_forces(bool update_history) {
   if (!loads_.empty()) {
     const auto index = particles_.index_of_id();
     for (const Load& l : loads_) {
@@ -169,25 +180,149 @@ void Simulation::evaluate_forces(bool update_history) {
       external_.fx[q] += l.force.x();
       external_.fy[q] += l.force.y();
       external_.torque[q] += l.torque;
-      // Work of the load over the step, with the same telescoping as the walls' work.
-      if (update_history) ledger_.external_work += settings_.dt * (l.force.x() * particles_.vx[q] + l.force.y() * particles_.vy[q] + l.torque * particles_.omega[q]);
+      // A constant force does exactly F . dt v_{n+1/2} of work over the step.
+      if (update_history)
+        ledger_.external_work += settings_.dt * (l.force.x() * particles_.vx[q] + l.force.y() * particles_.vy[q] +
+                                                 l.torque * particles_.omega[q]);
     }
   }
-  if (!walls_.empty()) {
-    const WallDissipation d = compute_wall_forces(particles_, walls_, wall_contacts_, settings_.dt, update_history,
-                                                  external_.fx, external_.fy, external_.torque);
-    ledger_.friction += d.friction;
-    ledger_.rolling += d.rolling;
-    for (std::size_t k = 0; k < walls_.size(); ++k) {
-      if (!wall_active_[k]) continue;
-      Wall& w = walls_[k];
-      const Vec2 before = w.velocity;
-      update_servo(w, settings_.thickness, settings_.dt);
-      // Work on the particles: F_n . dt (v_{n-1/2} + v_{n+1/2}) / 2 telescopes to the
-      // trapezoidal work that velocity Verlet conserves.
-      if (update_history) ledger_.external_work += -w.force.dot(0.5 * settings_.dt * (before + w.velocity));
-    }
+  if (walls_.empty()) return;
+  const WallDissipation d = compute_wall_forces(particles_, walls_, wall_contacts_, settings_.dt, update_history,
+                                                external_.fx, external_.fy, external_.torque);
+  ledger_.friction += d.friction;
+  ledger_.rolling += d.rolling;
+  for (std::size_t k = 0; k < walls_.size(); ++k) {
+    if (!wall_active_[k]) continue;
+    Wall& w = walls_[k];
+    const Vec2 before = w.velocity;
+    update_servo(w, settings_.thickness, settings_.dt);
+    // Work on the particles: F_n . dt (v_{n-1/2} + v_{n+1/2}) / 2 telescopes to the
+    // trapezoidal work that velocity Verlet conserves.
+    if (update_history) ledger_.external_work += -w.force.dot(0.5 * settings_.dt * (before + w.velocity));
   }
+}
+
+void Simulation::compute_pair_forces(bool update_history) {
+  const std::size_t n = particles_.size();
+  const std::size_t n_blocks = (n + kBlock - 1) / kBlock;
+  block_tallies_.assign(n_blocks, PairStepTally{});
+  const PairStepInput in = pair_input(update_history);
+  with_law([&](const auto& law, auto& history) {
+#pragma omp parallel for schedule(static) if (n_blocks > 1)
+    for (std::int64_t b = 0; b < static_cast<std::int64_t>(n_blocks); ++b) {
+      const std::size_t q0 = static_cast<std::size_t>(b) * kBlock, q1 = std::min(n, q0 + kBlock);
+      law.compute(in, history, pair_forces_, static_cast<std::size_t>(pairs_.i_begin[q0]),
+                  static_cast<std::size_t>(pairs_.i_begin[q1]), block_tallies_[static_cast<std::size_t>(b)]);
+    }
+  });
+}
+
+void Simulation::merge_tallies() {
+  for (const PairStepTally& t : block_tallies_) {
+    ledger_.friction += t.friction_dissipated;
+    ledger_.rolling += t.rolling_dissipated;
+    ledger_.bond += t.bond_dissipated;
+    failures_.insert(failures_.end(), t.failures.begin(), t.failures.end());
+  }
+}
+
+bool Simulation::pair_moments() const { return std::holds_alternative<RockContactLaw>(law_); }
+
+PassInputs Simulation::pass_inputs() {
+  Particles& p = particles_;
+  return PassInputs{&pairs_, &pair_forces_, &external_, &kicks_, p.radius.data(), x_ref_.data(), y_ref_.data(),
+                    p.fx.data(), p.fy.data(), p.torque.data(), damping_work_.data(), settings_.dt,
+                    settings_.local_damping};
+}
+
+void Simulation::run_pass(PassMode mode) {
+  const PassInputs c = pass_inputs();
+  const Kinematics state = Kinematics::of(particles_);
+  const std::size_t n = particles_.size();
+  const std::size_t n_blocks = (n + kBlock - 1) / kBlock;
+  const bool moments = pair_moments();
+  double moved = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : moved) if (n_blocks > 1)
+  for (std::int64_t b = 0; b < static_cast<std::int64_t>(n_blocks); ++b) {
+    const std::size_t q0 = static_cast<std::size_t>(b) * kBlock;
+    moved = std::max(moved, integrate_range(c, mode, moments, state, q0, std::min(n, q0 + kBlock)));
+  }
+  if (mode.initial) after_drift(moved);
+}
+
+namespace {
+// The fused step over fixed particle blocks: each thread takes a contiguous run of blocks and,
+// block by block, computes the pairs whose first particle is in the block, then integrates the
+// block's particles while their data are still in cache. A particle's pairs as j come from
+// earlier blocks; where those belong to another thread, the particle waits for the barrier.
+// Positions are read from `cur` and written to `nxt`, so order never matters.
+template <bool kMoments, bool kExternal, class Law, class History>
+double fused_blocks(const Law& law, History& history, const PairStepInput& in, PairForces& forces,
+                    const PairTopology& pairs, std::vector<PairStepTally>& tallies, const PassInputs& c,
+                    const Kinematics& cur, const Kinematics& nxt, std::size_t n, std::size_t block) {
+  const std::size_t n_blocks = tallies.size();
+  double moved = 0.0;
+#pragma omp parallel reduction(max : moved) if (n_blocks > 1)
+  {
+    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t b0 = n_blocks * t / nt, b1 = n_blocks * (t + 1) / nt;
+    const std::int32_t first = static_cast<std::int32_t>(b0 * block);
+    std::vector<std::size_t> deferred;
+    for (std::size_t b = b0; b < b1; ++b) {
+      const std::size_t q0 = b * block, q1 = std::min(n, q0 + block);
+      law.compute(in, history, forces, static_cast<std::size_t>(pairs.i_begin[q0]),
+                  static_cast<std::size_t>(pairs.i_begin[q1]), tallies[b]);
+      for (std::size_t q = q0; q < q1; ++q) {
+        const std::int32_t u = pairs.j_begin[q];
+        if (u < pairs.j_begin[q + 1] && pairs.i[static_cast<std::size_t>(pairs.j_pairs[u])] < first)
+          deferred.push_back(q);
+        else
+          moved = std::max(moved, integrate_particle<true, true, true, kMoments, kExternal>(c, q, cur, nxt));
+      }
+    }
+#pragma omp barrier
+    for (std::size_t q : deferred)
+      moved = std::max(moved, integrate_particle<true, true, true, kMoments, kExternal>(c, q, cur, nxt));
+  }
+  return moved;
+}
+}  // namespace
+
+void Simulation::fused_step() {
+  apply_external_forces(true);
+  const std::size_t n = particles_.size();
+  block_tallies_.assign((n + kBlock - 1) / kBlock, PairStepTally{});
+  const PairStepInput in = pair_input(true);
+  const PassInputs c = pass_inputs();
+  const Kinematics cur = Kinematics::of(particles_);
+  const Kinematics nxt{next_x_.data(), next_y_.data(), next_vx_.data(), next_vy_.data(), next_omega_.data(),
+                       next_theta_.data()};
+  const bool ext = external_.any;
+  const double moved = with_law([&](const auto& law, auto& history) {
+    using Law = std::decay_t<decltype(law)>;
+    constexpr bool kMoments = Law::has_moment;
+    return ext ? fused_blocks<kMoments, true>(law, history, in, pair_forces_, pairs_, block_tallies_, c, cur, nxt, n, kBlock)
+               : fused_blocks<kMoments, false>(law, history, in, pair_forces_, pairs_, block_tallies_, c, cur, nxt, n, kBlock);
+  });
+  Particles& p = particles_;
+  p.x.swap(next_x_);
+  p.y.swap(next_y_);
+  p.vx.swap(next_vx_);
+  p.vy.swap(next_vy_);
+  p.omega.swap(next_omega_);
+  p.theta.swap(next_theta_);
+  merge_tallies();
+  after_drift(moved);
+}
+
+void Simulation::after_drift(double max_displacement_sq) {
+  move_walls();
+  double wall_move = 0.0;
+  for (std::size_t k = 0; k < walls_.size(); ++k)
+    if (wall_active_[k]) wall_move = std::max(wall_move, (walls_[k].a - wall_ref_[k]).norm());
+  const double particle_move = std::sqrt(max_displacement_sq);
+  if (particle_move > 0.5 * settings_.skin || particle_move + wall_move > settings_.skin) rebuild_due_ = true;
 }
 
 void Simulation::move_walls() {
@@ -202,23 +337,6 @@ void Simulation::move_walls() {
   }
 }
 
-void Simulation::run_pass(PassMode mode) {
-  const IntegratorSettings s{settings_.dt, settings_.local_damping};
-  last_pass_ = particle_pass(particles_, pairs_, pair_forces_, RockContactLaw::has_moment &&
-                                 std::holds_alternative<RockContactLaw>(law_),
-                             external_, s, mode, x_ref_, y_ref_);
-  if (mode.final) ledger_.damping += last_pass_.damping_dissipated;
-  if (mode.initial) {
-    move_walls();
-    double wall_move = 0.0;
-    for (std::size_t k = 0; k < walls_.size(); ++k)
-      if (wall_active_[k]) wall_move = std::max(wall_move, (walls_[k].a - wall_ref_[k]).norm());
-    const double half = 0.5 * settings_.skin;
-    const double particle_move = std::sqrt(last_pass_.max_displacement_sq);
-    if (particle_move > half || particle_move + wall_move > settings_.skin) rebuild_due_ = true;
-  }
-}
-
 void Simulation::advance(std::int64_t n) {
   std::int64_t done = 0;
   while (done < n) {
@@ -228,8 +346,12 @@ void Simulation::advance(std::int64_t n) {
       ++step_;
       time_ += settings_.dt;
       if (rebuild_due_) rebuild();
-      evaluate_forces(true);
-      run_pass({true, true, s + 1 < chunk});
+      if (s + 1 < chunk) {
+        fused_step();
+      } else {
+        evaluate_forces(true);
+        run_pass({true, true, false});
+      }
     }
     done += chunk;
     health_check();
@@ -269,6 +391,7 @@ void Simulation::health_check() {
 
 EnergyLedger Simulation::energy() const {
   EnergyLedger e = ledger_;
+  for (double wk : damping_work_) e.damping += wk;
   const Particles& p = particles_;
   const double dtf = 0.5 * settings_.dt;
   e.kinetic_translational = e.kinetic_rotational = e.kinetic_leapfrog = 0.0;
@@ -351,6 +474,7 @@ void Simulation::set_time_step(double dt) {
     settings_.dt = old;
     throw;
   }
+  kicks_.compute(particles_, dt);
 }
 
 std::size_t Simulation::install_bonds(double max_gap, const std::function<bool(std::int32_t, std::int32_t)>& may_bond) {

@@ -98,7 +98,14 @@ class Simulation {
   void setup();
   void rebuild();
   void evaluate_forces(bool update_history);
+  void apply_external_forces(bool update_history);
+  void compute_pair_forces(bool update_history);
+  void merge_tallies();
   void run_pass(PassMode mode);
+  void fused_step();
+  void after_drift(double max_displacement_sq);
+  PassInputs pass_inputs();
+  bool pair_moments() const;
   void move_walls();
   void health_check();
   template <class F>
@@ -121,6 +128,12 @@ class Simulation {
   PairForces pair_forces_;
   WallContacts wall_contacts_;
   ExternalForces external_;
+  KickFactors kicks_;
+  // Particles are processed in fixed blocks; per-block tallies are merged in block order.
+  static constexpr std::size_t kBlock = 256;
+  std::vector<PairStepTally> block_tallies_;
+  std::vector<double> next_x_, next_y_, next_vx_, next_vy_, next_omega_, next_theta_;  // fused-step output
+  std::vector<double> damping_work_;  // per particle, since the last rebuild
   std::vector<double> x_ref_, y_ref_;
   std::vector<Vec2> wall_ref_;
 
@@ -128,7 +141,6 @@ class Simulation {
   std::int64_t step_ = 0;
   double time_ = 0.0;
   std::int64_t rebuilds_ = 0;
-  PassTally last_pass_;
   EnergyLedger ledger_;           // cumulative dissipation and work
   double last_balance_ = 0.0;
   bool have_balance_ = false;

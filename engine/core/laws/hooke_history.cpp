@@ -4,7 +4,8 @@
 
 namespace dem {
 
-PairStepTally HookeHistoryLaw::compute(const PairStepInput& in, History& h, PairForces& out) const {
+void HookeHistoryLaw::compute(const PairStepInput& in, History& h, PairForces& out, std::size_t begin,
+                              std::size_t end, PairStepTally&) const {
   const Particles& p = in.particles;
   const PairTopology& t = in.pairs;
   const double* __restrict x = p.x.data();
@@ -26,7 +27,6 @@ PairStepTally HookeHistoryLaw::compute(const PairStepInput& in, History& h, Pair
   const double kn = p_.kn, kt = p_.kt, xmu = p_.mu, dt = in.dt;
   const double upd = in.update_history ? 1.0 : 0.0;
 
-  return for_each_chunk(t.size(), [&](std::size_t begin, std::size_t end, PairStepTally&) {
 #pragma omp simd
     for (std::size_t k = begin; k < end; ++k) {
       const std::int32_t a = pi[k], b = pj[k];
@@ -75,8 +75,7 @@ PairStepTally HookeHistoryLaw::compute(const PairStepInput& in, History& h, Pair
       ofx[k] = touch ? fx : 0.0;
       ofy[k] = touch ? fy : 0.0;
       osh[k] = touch ? tor3 : 0.0;
-    }
-  });
+  }
 }
 
 double HookeHistoryLaw::stored_energy(const PairStepInput& in, const History& h) const {

@@ -39,7 +39,9 @@ class HookeHistoryLaw {
   explicit HookeHistoryLaw(const HookeHistoryParams& p) : p_(p) {}
   const HookeHistoryParams& params() const { return p_; }
 
-  PairStepTally compute(const PairStepInput& in, History& h, PairForces& out) const;
+  // Forces of pairs [begin, end); the caller runs ranges in parallel.
+  void compute(const PairStepInput& in, History& h, PairForces& out, std::size_t begin, std::size_t end,
+               PairStepTally& tally) const;
   double stored_energy(const PairStepInput& in, const History& h) const;
   // Largest spring stiffness any contact of this particle can have (critical time step).
   double translational_stiffness() const { return p_.kn; }

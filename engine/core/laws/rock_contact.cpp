@@ -109,7 +109,8 @@ inline ParticlePart particle_part(const PairMotion& g, double fs_old, double m_o
 }  // namespace
 
 template <bool kBonds, bool kRolling>
-PairStepTally RockContactLaw::run(const PairStepInput& in, History& h, PairForces& out) const {
+void RockContactLaw::run(const PairStepInput& in, History& h, PairForces& out, std::size_t range_begin,
+                         std::size_t range_end, PairStepTally& tally) const {
   const Particles& p = in.particles;
   const PairTopology& t = in.pairs;
   const double* __restrict x = p.x.data();
@@ -222,8 +223,11 @@ PairStepTally RockContactLaw::run(const PairStepInput& in, History& h, PairForce
     omo[k] = m;
   };
 
-  return for_each_chunk(t.size(), [&](std::size_t begin, std::size_t end, PairStepTally& tally) {
-    std::uint8_t flags[kPairChunk];
+  // Sub-ranges small enough for a flag buffer on the stack.
+  constexpr std::size_t kSub = 512;
+  for (std::size_t begin = range_begin; begin < range_end; begin += kSub) {
+    const std::size_t end = std::min(range_end, begin + kSub);
+    std::uint8_t flags[kSub];
     double friction = 0.0, rolling = 0.0;
 #pragma omp simd reduction(+ : friction, rolling)
     for (std::size_t k = begin; k < end; ++k) {
@@ -272,13 +276,19 @@ PairStepTally RockContactLaw::run(const PairStepInput& in, History& h, PairForce
       for (std::size_t k = begin; k < end; ++k)
         if (flags[k - begin]) exact(k, tally);
     }
-  });
+  }
 }
 
-PairStepTally RockContactLaw::compute(const PairStepInput& in, History& h, PairForces& out) const {
+void RockContactLaw::compute(const PairStepInput& in, History& h, PairForces& out, std::size_t begin,
+                             std::size_t end, PairStepTally& tally) const {
   const bool rolling = p_.particle.beta > 0.0;
-  if (bonds_) return rolling ? run<true, true>(in, h, out) : run<true, false>(in, h, out);
-  return rolling ? run<false, true>(in, h, out) : run<false, false>(in, h, out);
+  if (bonds_) {
+    if (rolling) run<true, true>(in, h, out, begin, end, tally);
+    else run<true, false>(in, h, out, begin, end, tally);
+  } else {
+    if (rolling) run<false, true>(in, h, out, begin, end, tally);
+    else run<false, false>(in, h, out, begin, end, tally);
+  }
 }
 
 double RockContactLaw::stored_energy(const PairStepInput& in, const History& h) const {

@@ -56,7 +56,9 @@ class RockContactLaw {
   const RockContactParams& params() const { return p_; }
   bool bonds_enabled() const { return bonds_; }
 
-  PairStepTally compute(const PairStepInput& in, History& h, PairForces& out) const;
+  // Forces of pairs [begin, end); the caller runs ranges in parallel.
+  void compute(const PairStepInput& in, History& h, PairForces& out, std::size_t begin, std::size_t end,
+               PairStepTally& tally) const;
   double stored_energy(const PairStepInput& in, const History& h) const;
   double translational_stiffness() const { return p_.particle.kn; }
 
@@ -66,7 +68,8 @@ class RockContactLaw {
 
  private:
   template <bool kBonds, bool kRolling>
-  PairStepTally run(const PairStepInput& in, History& h, PairForces& out) const;
+  void run(const PairStepInput& in, History& h, PairForces& out, std::size_t begin, std::size_t end,
+           PairStepTally& tally) const;
 
   RockContactParams p_;
   bool bonds_;
