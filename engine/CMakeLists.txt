@@ -12,6 +12,7 @@ add_library(dem_engine
   core/wall_contacts.cpp
   core/integrator.cpp
   core/simulation.cpp
+  lab/micro_params.cpp
   io/particle_file.cpp
   bench/scene_a.cpp
 )

@@ -1,0 +1,64 @@
+#pragma once
+// Direct shear test of rock with echelon joints (paper section 3.2, Fig. 3): a bonded sample
+// with unbonded joint layers, a constant normal stress held by servo on the top and bottom
+// walls (#1, #4) and shear by moving the side walls of the upper (#2) and lower (#3) halves
+// relative to each other.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/pair_step.hpp"
+#include "lab/lab_test.hpp"
+#include "lab/micro_params.hpp"
+#include "lab/sample.hpp"
+
+namespace dem::lab {
+
+struct DirectShearSpec {
+  double width = 0.219, height = 0.131;  // m (paper: 21.9 cm x 13.1 cm, ~30000 particles)
+  SizeDistribution sizes;
+  double void_ratio = 0.20;
+  double alpha = 0.0;                // dissolved bond mass ratio (fraction; Eq. 1)
+  double normal_stress = 0.1e6;      // Pa (paper: 0.1 MPa)
+  // Echelon joints centred on the horizontal shear axis.
+  int joint_count = 3;
+  double joint_inclination_deg = 45; // from the negative x axis, clockwise positive
+  double joint_length = 0.03;        // l (m)
+  double continuity = 0.6;           // l / e; the spacing e = l / continuity along the shear axis
+  double joint_thickness_dmin = 4;   // joint layer thickness in minimum diameters
+  double axis_band = 0.0;            // half-width of the central band for the axis share (0: 2 D_max + joint half-width)
+  double residual_window = 0.004;    // m of shear displacement over which the residual must be stable
+  double residual_tolerance = 0.05;  // relative change of the mean stress that counts as stable
+};
+
+void validate(const DirectShearSpec& s);
+
+struct ShearPoint {
+  double displacement = 0;   // relative shear displacement of the halves (m)
+  double shear_stress = 0;   // Pa
+  double normal_stress = 0;  // Pa (measured on the top wall)
+  double dilation = 0;       // normal displacement of the top wall (m, up +)
+  FailureCounts failures;
+};
+
+struct DirectShearResult {
+  std::vector<ShearPoint> curve;
+  std::vector<BondFailure> failures;
+  std::vector<double> failure_displacement;  // shear displacement at each failure
+  double crack_init_stress = 0, peak_stress = 0, peak_displacement = 0, residual_stress = 0;
+  FailureCounts final_failures;
+  double cst_ratio = 0;      // CST / total
+  double axis_share = 0;     // failures inside the central band / total
+  double axis_band = 0;      // the band half-width used (m)
+  std::int64_t particles = 0, bonds = 0, steps = 0;
+  double wall_s = 0;
+  std::vector<std::string> artifacts;  // VTK/PNG paths written
+};
+
+using ShearProgress = std::function<void(const ShearPoint&)>;
+
+DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& spec, const LabSettings& s,
+                                   std::uint64_t seed, const ShearProgress& progress = {});
+
+}  // namespace dem::lab

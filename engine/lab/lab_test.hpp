@@ -1,0 +1,30 @@
+#pragma once
+// Settings shared by the virtual lab tests (uniaxial compression, Brazilian, direct shear):
+// how fine, how fast and how long. The defaults are the converged, cheapest settings of
+// docs/speed-accuracy.md.
+#include <cstdint>
+#include <string>
+
+namespace dem::lab {
+
+struct LabSettings {
+  double dt_factor = 0.2;      // time step as a fraction of the critical step
+  double local_damping = 0.7;  // PFC local damping
+  double loading_speed = 0.05; // platen / shear-wall speed (m/s)
+  double stop_fraction = 0.7;  // stop after the peak once the stress falls below this share of it
+  double max_strain = 0.05;    // hard stop (axial strain, or shear displacement / length)
+  int record_every = 200;      // steps between curve points
+  std::string cache_dir;       // sample cache ("" = none)
+  std::string field_dir;       // where VTK/PNG snapshots go ("" = none)
+  int threads = 0;             // OpenMP threads inside the run (0 = current default)
+};
+
+void validate(const LabSettings& s);
+
+// Per-type bond failure counts at one moment.
+struct FailureCounts {
+  std::int64_t tensile = 0, compressive = 0, tst = 0, cst = 0;
+  std::int64_t total() const { return tensile + compressive + tst + cst; }
+};
+
+}  // namespace dem::lab
