@@ -12,7 +12,14 @@ add_library(dem_engine
   core/wall_contacts.cpp
   core/integrator.cpp
   core/simulation.cpp
+  core/stable_hash.cpp
   lab/micro_params.cpp
+  lab/sample.cpp
+  lab/rock_scene.cpp
+  lab/platen_loading.cpp
+  lab/macro_tests.cpp
+  lab/echelon_joints.cpp
+  lab/direct_shear.cpp
   io/particle_file.cpp
   bench/scene_a.cpp
 )
@@ -22,3 +29,6 @@ target_compile_definitions(dem_engine PUBLIC DEM_CODE_VERSION="${DEM_CODE_VERSIO
 
 add_executable(dem cli/dem_main.cpp)
 target_link_libraries(dem PRIVATE dem_engine CLI11::CLI11)
+
+# Stress fields, VTK snapshots and snapshot pictures (library dem_fields).
+add_subdirectory(fields)

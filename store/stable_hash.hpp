@@ -1,12 +1,8 @@
 #pragma once
-// A hash of a string that never changes between builds, platforms or runs: the key of a run
-// or an evaluation in the results database (FNV-1a, 64 bit).
-#include <string>
-#include <string_view>
+// The store keys runs and evaluations with the engine's stable hash (FNV-1a, 64 bit), the same
+// one that keys the sample cache.
+#include "core/stable_hash.hpp"
 
 namespace dem::store {
-
-// 16 lower-case hex digits, zero-padded. stable_hash("abc") == "e71fa2190541574b".
-std::string stable_hash(std::string_view text);
-
+using dem::stable_hash;
 }  // namespace dem::store

@@ -19,3 +19,5 @@ foreach(module engine lab store plot calibrate study)
     add_subdirectory(${module})
   endif()
 endforeach()
+
+add_subdirectory(fields)

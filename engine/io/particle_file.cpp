@@ -1,6 +1,8 @@
 #include "particle_file.hpp"
 
+#include <cstdio>
 #include <fstream>
+#include <unistd.h>
 #include <sstream>
 
 #include "core/errors.hpp"
@@ -37,6 +39,31 @@ ParticleFile read_particle_file(const std::string& path) {
   }
   if (out.x.empty()) throw InputError("particle file '" + path + "' has no particles");
   return out;
+}
+
+}  // namespace dem
+
+namespace dem {
+
+void write_particle_file(const std::string& path, const ParticleFile& f, const std::vector<std::string>& header) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp);
+    if (!out) throw InputError("cannot write particle file '" + tmp + "'");
+    out.precision(17);
+    for (const auto& h : header) out << "# " << h << '\n';
+    if (f.periodic_box) {
+      const Domain& d = *f.periodic_box;
+      out << "# box_periodic_xy " << d.xlo << ' ' << d.xhi << ' ' << d.ylo << ' ' << d.yhi << '\n';
+    }
+    for (std::size_t k = 0; k < f.x.size(); ++k) out << f.x[k] << ' ' << f.y[k] << ' ' << f.r[k] << '\n';
+    out.flush();
+    if (!out) throw InputError("failed writing particle file '" + tmp + "'");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw InputError("cannot rename '" + tmp + "' to '" + path + "'");
+  }
 }
 
 }  // namespace dem

@@ -18,3 +18,11 @@ struct ParticleFile {
 ParticleFile read_particle_file(const std::string& path);
 
 }  // namespace dem
+
+namespace dem {
+
+// Writes `x y r` lines at full precision (17 significant digits) after the given header
+// lines; atomic: written to a temporary file in the same folder, then renamed.
+void write_particle_file(const std::string& path, const ParticleFile& f, const std::vector<std::string>& header = {});
+
+}  // namespace dem

@@ -27,7 +27,7 @@ struct DirectShearSpec {
   double joint_length = 0.03;        // l (m)
   double continuity = 0.6;           // l / e; the spacing e = l / continuity along the shear axis
   double joint_thickness_dmin = 4;   // joint layer thickness in minimum diameters
-  double axis_band = 0.0;            // half-width of the central band for the axis share (0: 2 D_max + joint half-width)
+  double axis_band = 0.0;            // half-width of the central band for the axis share (0: 5 mean diameters)
   double residual_window = 0.004;    // m of shear displacement over which the residual must be stable
   double residual_tolerance = 0.05;  // relative change of the mean stress that counts as stable
 };
@@ -53,12 +53,14 @@ struct DirectShearResult {
   double axis_band = 0;      // the band half-width used (m)
   std::int64_t particles = 0, bonds = 0, steps = 0;
   double wall_s = 0;
-  std::vector<std::string> artifacts;  // VTK/PNG paths written
+  std::vector<std::string> artifacts;  // VTK/PNG paths written by the snapshot hook
+  std::int64_t joint_particles = 0;  // particles in joint layers
 };
 
 using ShearProgress = std::function<void(const ShearPoint&)>;
 
 DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& spec, const LabSettings& s,
-                                   std::uint64_t seed, const ShearProgress& progress = {});
+                                   std::uint64_t seed, const ShearProgress& progress = {},
+                                   const SnapshotHook& snapshot = {});
 
 }  // namespace dem::lab

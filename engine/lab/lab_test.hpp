@@ -3,7 +3,13 @@
 // how fine, how fast and how long. The defaults are the converged, cheapest settings of
 // docs/speed-accuracy.md.
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <vector>
+
+namespace dem {
+class Simulation;
+}
 
 namespace dem::lab {
 
@@ -12,14 +18,18 @@ struct LabSettings {
   double local_damping = 0.7;  // PFC local damping
   double loading_speed = 0.05; // platen / shear-wall speed (m/s)
   double stop_fraction = 0.7;  // stop after the peak once the stress falls below this share of it
+  double bond_gap = 0.02;      // bonds join particles closer than this share of the mean diameter
   double max_strain = 0.05;    // hard stop (axial strain, or shear displacement / length)
   int record_every = 200;      // steps between curve points
   std::string cache_dir;       // sample cache ("" = none)
-  std::string field_dir;       // where VTK/PNG snapshots go ("" = none)
   int threads = 0;             // OpenMP threads inside the run (0 = current default)
 };
 
 void validate(const LabSettings& s);
+
+// Writes field snapshots (VTK, PNG) of a state and returns the paths; given by the caller, so
+// that the lab stays free of file output. label: "peak", "end".
+using SnapshotHook = std::function<std::vector<std::string>(const Simulation&, const std::string& label)>;
 
 // Per-type bond failure counts at one moment.
 struct FailureCounts {

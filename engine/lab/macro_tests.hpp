@@ -37,8 +37,10 @@ struct LabOutcome {
   double peak_stress = 0, peak_strain = 0;
   double crack_init_stress = 0;       // stress at the first bond failure
   double final_stress = 0;            // where the test stopped (post-peak drop)
+  double locked_in_stress = 0;        // platen stress before loading (from generation), the zero of the curve
   std::int64_t particles = 0, bonds = 0, steps = 0;
   double wall_s = 0;
+  std::vector<std::string> artifacts;  // snapshot files written by the hook
 };
 
 struct UcsResult : LabOutcome {
@@ -52,9 +54,10 @@ struct BrazilianResult : LabOutcome {
   double peak_force = 0;        // N
 };
 
-UcsResult run_ucs(const MicroParams& p, const UcsSpec& spec, const LabSettings& s, std::uint64_t seed);
+UcsResult run_ucs(const MicroParams& p, const UcsSpec& spec, const LabSettings& s, std::uint64_t seed,
+                  const SnapshotHook& snapshot = {});
 BrazilianResult run_brazilian(const MicroParams& p, const BrazilianSpec& spec, const LabSettings& s,
-                              std::uint64_t seed);
+                              std::uint64_t seed, const SnapshotHook& snapshot = {});
 
 // Table 2: what calibration fits.
 struct MacroProperties {

@@ -24,7 +24,7 @@ struct SampleSpec {
   SizeDistribution sizes;
   double void_ratio = 0.20;     // planar void ratio e = A_void / A_solid (paper: 0.20)
   int layers = 0;               // 0: about one layer per 8 mean diameters of height
-  double under_compaction = 0.10;  // void-ratio excess of the first layer (Jiang et al. U_1)
+  double under_compaction = 0.15;  // void-ratio excess of the first layer (Jiang et al. U_1)
   double density = 2700.0;      // kg/m^3
   double thickness = 1.0;       // L (m)
   double kn = 3.0e8;            // generation contact stiffness (N/m), frictionless

@@ -121,8 +121,10 @@ BondFailureType classify_failure(double fn, double fs, double m, const BondConst
 PostFailureLimits post_failure_limits(const BondConstants& c, double lambda) {
   const double fn = lambda * c.r_cb;                    // Eq. 11
   const double f = stress_ratio(fn, c.r_cb, c.r_tb);
-  // Eqs. 12 and 13, with R_c read as R_cb.
-  return {fn, 0.34 * (c.width / c.diameter) * c.r_cb * f, 0.1 * c.width * c.r_cb * f};
+  // Eqs. 12 and 13, with R_c read as R_cb: 0.34 (B/D) R_cb f and 0.1 B R_cb f. Written with
+  // the stored scales (shear_scale = 0.34 (B/D) R_cb, rolling_scale = 0.1 B R_cb), since the
+  // pair loop rebuilds a bond's constants from what it keeps per pair, without B and D.
+  return {fn, c.shear_scale * f, c.rolling_scale * f};
 }
 
 }  // namespace dem

@@ -82,6 +82,7 @@ BondFailureType classify_failure(double fn, double fs, double m, const BondConst
 
 // Eqs. 11 to 13: limits that a broken bond in compression keeps. F_n^b = lambda R_cb,
 // |F_s^b| <= 0.34 (B/D) R_cb f, |M^b| <= 0.1 B R_cb f with f at F_n^b = lambda R_cb.
+// Reads only r_cb, r_tb, shear_scale and rolling_scale of `c` (what a pair keeps at run time).
 struct PostFailureLimits {
   double normal_force;
   double shear_cap;

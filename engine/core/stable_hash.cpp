@@ -1,8 +1,8 @@
-#include "store/stable_hash.hpp"
+#include "core/stable_hash.hpp"
 
 #include <cstdint>
 
-namespace dem::store {
+namespace dem {
 
 std::string stable_hash(std::string_view text) {
   constexpr std::uint64_t kOffsetBasis = 14695981039346656037ull;
@@ -18,4 +18,4 @@ std::string stable_hash(std::string_view text) {
   return out;
 }
 
-}  // namespace dem::store
+}  // namespace dem

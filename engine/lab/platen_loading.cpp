@@ -1,0 +1,77 @@
+#include "lab/platen_loading.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/errors.hpp"
+
+namespace dem::lab {
+
+FailureCounts failure_counts(const Simulation& sim) {
+  const auto c = sim.failure_counts();
+  FailureCounts f;
+  f.tensile = static_cast<std::int64_t>(c[static_cast<std::size_t>(BondFailureType::tensile)]);
+  f.compressive = static_cast<std::int64_t>(c[static_cast<std::size_t>(BondFailureType::compressive)]);
+  f.tst = static_cast<std::int64_t>(c[static_cast<std::size_t>(BondFailureType::tst)]);
+  f.cst = static_cast<std::int64_t>(c[static_cast<std::size_t>(BondFailureType::cst)]);
+  return f;
+}
+
+PlatenScene add_platens(Simulation& sim, double x0, double x1, double y_bottom, double y_top, double kn) {
+  const double margin = 0.5 * (x1 - x0);
+  const Vec2 inside(0.5 * (x0 + x1), 0.5 * (y_bottom + y_top));
+  auto platen = [&](const char* name, double y) {
+    Wall w = make_wall(name, {x0 - margin, y}, {x1 + margin, y}, inside);
+    w.contact = ParticleContactParams{kn, 0.4 * kn, 0.0, 0.0};  // frictionless: uniform end stress
+    return sim.add_wall(w);
+  };
+  PlatenScene scene;
+  scene.bottom = platen("bottom platen", y_bottom);
+  scene.top = platen("top platen", y_top);
+  scene.gauge = y_top - y_bottom;
+  return scene;
+}
+
+void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSettings& s, LabOutcome& out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double dt = sim.time_step();
+  sim.wall(scene.top).velocity = Vec2(0, -0.5 * s.loading_speed);
+  sim.wall(scene.bottom).velocity = Vec2(0, 0.5 * s.loading_speed);
+  auto mean_force = [&] { return 0.5 * (sim.wall(scene.top).normal_force() + sim.wall(scene.bottom).normal_force()); };
+  auto closure = [&] { return sim.wall(scene.bottom).displacement.y() - sim.wall(scene.top).displacement.y(); };
+
+  const double stress0 = scene.stress(mean_force());
+  out.locked_in_stress = stress0;
+  const std::int64_t max_steps =
+      static_cast<std::int64_t>(std::ceil(s.max_strain * scene.gauge / (s.loading_speed * dt)));
+  bool cracked = false;
+  std::int64_t steps = 0;
+  while (steps < max_steps) {
+    sim.advance(s.record_every);
+    steps += s.record_every;
+    CurvePoint pt;
+    pt.strain = closure() / scene.gauge;
+    pt.stress = scene.stress(mean_force()) - stress0;  // the locked-in platen stress is the zero
+    pt.lateral_strain = scene.lateral_strain ? scene.lateral_strain() : 0.0;
+    pt.failures = failure_counts(sim);
+    out.curve.push_back(pt);
+    if (!cracked && pt.failures.total() > 0) {
+      cracked = true;
+      out.crack_init_stress = pt.stress;
+    }
+    if (pt.stress > out.peak_stress) {
+      out.peak_stress = pt.stress;
+      out.peak_strain = pt.strain;
+    }
+    // Past the peak: bonds have failed and the stress has fallen to the stop share of the peak.
+    if (cracked && pt.strain > out.peak_strain && pt.stress < s.stop_fraction * out.peak_stress) break;
+  }
+  out.final_stress = out.curve.empty() ? 0.0 : out.curve.back().stress;
+  out.failures = sim.failures();
+  out.particles = static_cast<std::int64_t>(sim.particles().size());
+  out.steps = sim.step();
+  out.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace dem::lab
