@@ -27,8 +27,8 @@ target_include_directories(dem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dem_engine PUBLIC dem_flags Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 target_compile_definitions(dem_engine PUBLIC DEM_CODE_VERSION="${DEM_CODE_VERSION}")
 
-add_executable(dem cli/dem_main.cpp)
-target_link_libraries(dem PRIVATE dem_engine CLI11::CLI11)
+add_executable(dem cli/dem_main.cpp cli/lab_command.cpp)
+target_link_libraries(dem PRIVATE dem_engine dem_fields CLI11::CLI11)
 
 # Stress fields, VTK snapshots and snapshot pictures (library dem_fields).
 add_subdirectory(fields)

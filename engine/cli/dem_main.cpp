@@ -1,5 +1,5 @@
-// `dem`: the engine's command line. `dem run SCENE.json` runs a scene; `dem bench` times
-// benchmark scene A (or B with --bonded).
+// `dem`: the engine's command line. `dem lab ucs|brazilian` runs a virtual lab test over
+// packing seeds; `dem bench` times benchmark scene A (or B with --bonded).
 #include <cstdio>
 #include <iostream>
 
@@ -8,6 +8,7 @@
 #include <omp.h>
 
 #include "bench/scene_a.hpp"
+#include "cli/lab_command.hpp"
 #include "core/errors.hpp"
 
 int main(int argc, char** argv) {
@@ -26,8 +27,11 @@ int main(int argc, char** argv) {
   bench->add_flag("--bonded", bonded, "scene B: a paper bond at every initial contact");
   bench->add_flag("--json", json, "print one JSON object");
 
+  const auto lab = dem::cli::add_lab_command(app);
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (const int rc = lab(); rc >= 0) return rc;
     if (*bench) {
       if (threads > 0) omp_set_num_threads(threads);
       const dem::BenchResult r = dem::run_bench(scene, steps, warmup, bonded);

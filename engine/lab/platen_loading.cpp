@@ -8,6 +8,10 @@
 
 namespace dem::lab {
 
+namespace {
+constexpr double kFailingShare = 0.01;  // of the intact bonds at the start
+}  // namespace
+
 FailureCounts failure_counts(const Simulation& sim) {
   const auto c = sim.failure_counts();
   FailureCounts f;
@@ -46,6 +50,8 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
   const std::int64_t max_steps =
       static_cast<std::int64_t>(std::ceil(s.max_strain * scene.gauge / (s.loading_speed * dt)));
   bool cracked = false;
+  int below = 0;
+  const double bonds = static_cast<double>(sim.bond_count());
   std::int64_t steps = 0;
   while (steps < max_steps) {
     sim.advance(s.record_every);
@@ -64,8 +70,11 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
       out.peak_stress = pt.stress;
       out.peak_strain = pt.strain;
     }
-    // Past the peak: bonds have failed and the stress has fallen to the stop share of the peak.
-    if (cracked && pt.strain > out.peak_strain && pt.stress < s.stop_fraction * out.peak_stress) break;
+    // Past the peak: the specimen is failing (a share of its bonds broke, not a few crushed at
+    // a platen) and the stress has stayed below the stop share of the peak for two points.
+    const bool failing = static_cast<double>(pt.failures.total()) >= kFailingShare * static_cast<double>(bonds);
+    below = failing && pt.strain > out.peak_strain && pt.stress < s.stop_fraction * out.peak_stress ? below + 1 : 0;
+    if (below >= 2) break;
   }
   out.final_stress = out.curve.empty() ? 0.0 : out.curve.back().stress;
   out.failures = sim.failures();

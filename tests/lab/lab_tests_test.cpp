@@ -53,7 +53,7 @@ TEST_CASE("uniaxial compression: E, Poisson and UCS follow from the recorded cur
   CHECK(r.crack_init_stress > 0);
   CHECK(r.crack_init_stress < r.ucs);
   CHECK(r.final_stress < 0.7 * r.ucs);
-  CHECK(r.curve[r.curve.size() - 2].stress >= 0.7 * r.ucs);
+  CHECK(r.curve[r.curve.size() - 3].stress >= 0.7 * r.ucs);  // stops on the second point below
   // Failure counts only grow.
   for (std::size_t k = 1; k < r.curve.size(); ++k) CHECK(r.curve[k].failures.total() >= r.curve[k - 1].failures.total());
   CHECK(static_cast<std::int64_t>(r.failures.size()) == r.curve.back().failures.total());

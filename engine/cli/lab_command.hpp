@@ -1,0 +1,11 @@
+#pragma once
+// `dem lab ucs|brazilian`: one virtual lab test over several packing seeds, with the Table 2
+// row (mean and seed scatter) it gives.
+#include <CLI/CLI.hpp>
+
+namespace dem::cli {
+
+// Registers the subcommand; returns a function that runs it once CLI11 has parsed (exit code).
+std::function<int()> add_lab_command(CLI::App& app);
+
+}  // namespace dem::cli
