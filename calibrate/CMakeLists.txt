@@ -1,1 +1,21 @@
-# populated by its module
+# Calibration of the micro-parameters to the Table 2 macro properties (docs/calibration.md).
+# dem_calibrate: everything testable, with the macro model injected (the analytic fake in tests);
+# `calibrate`: the command line, which alone wires in the DEM lab tests (real_model.cpp).
+add_library(dem_calibrate STATIC
+  json_fields.cpp
+  spec.cpp
+  parameter_space.cpp
+  objective.cpp
+  macro_model.cpp
+  fake_model.cpp
+  evaluator.cpp
+  calibration.cpp
+  report.cpp
+  compare.cpp
+)
+target_include_directories(dem_calibrate PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(dem_calibrate PUBLIC dem_flags dem_engine dem_store dem_plot NLopt::nlopt
+                                            nlohmann_json::nlohmann_json)
+
+add_executable(calibrate main.cpp real_model.cpp)
+target_link_libraries(calibrate PRIVATE dem_calibrate CLI11::CLI11)

@@ -28,7 +28,7 @@ struct DirectShearSpec {
   double continuity = 0.6;           // l / e; the spacing e = l / continuity along the shear axis
   double joint_thickness_dmin = 4;   // joint layer thickness in minimum diameters
   double axis_band = 0.0;            // half-width of the central band for the axis share (0: 5 mean diameters)
-  double residual_window = 0.004;    // m of shear displacement over which the residual must be stable
+  double residual_window = 0.0015;   // m of shear displacement over which the residual must be stable
   double residual_tolerance = 0.05;  // relative change of the mean stress that counts as stable
 };
 

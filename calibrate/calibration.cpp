@@ -1,0 +1,267 @@
+#include "calibrate/calibration.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <stdexcept>
+
+#include <nlopt.hpp>
+
+namespace dem::calibrate {
+
+std::string result_words(int r) {
+  switch (static_cast<nlopt::result>(r)) {
+    case nlopt::SUCCESS: return "success";
+    case nlopt::STOPVAL_REACHED: return "targets met";
+    case nlopt::FTOL_REACHED:
+    case nlopt::XTOL_REACHED: return "tolerance reached";
+    case nlopt::MAXEVAL_REACHED:
+    case nlopt::MAXTIME_REACHED: return "budget exhausted";
+    case nlopt::ROUNDOFF_LIMITED: return "roundoff-limited";
+    case nlopt::FORCED_STOP: return "forced stop";
+    case nlopt::FAILURE:
+    case nlopt::INVALID_ARGS:
+    case nlopt::OUT_OF_MEMORY: return "failure";
+    default: return "failure";
+  }
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const char* nlopt_code_name(nlopt::result r) {
+  switch (r) {
+    case nlopt::SUCCESS: return "NLOPT_SUCCESS";
+    case nlopt::STOPVAL_REACHED: return "NLOPT_STOPVAL_REACHED";
+    case nlopt::FTOL_REACHED: return "NLOPT_FTOL_REACHED";
+    case nlopt::XTOL_REACHED: return "NLOPT_XTOL_REACHED";
+    case nlopt::MAXEVAL_REACHED: return "NLOPT_MAXEVAL_REACHED";
+    case nlopt::MAXTIME_REACHED: return "NLOPT_MAXTIME_REACHED";
+    case nlopt::ROUNDOFF_LIMITED: return "NLOPT_ROUNDOFF_LIMITED";
+    case nlopt::FORCED_STOP: return "NLOPT_FORCED_STOP";
+    case nlopt::INVALID_ARGS: return "NLOPT_INVALID_ARGS";
+    case nlopt::OUT_OF_MEMORY: return "NLOPT_OUT_OF_MEMORY";
+    default: return "NLOPT_FAILURE";
+  }
+}
+
+nlopt::algorithm to_nlopt(Algorithm a) {
+  switch (a) {
+    case Algorithm::bobyqa: return nlopt::LN_BOBYQA;
+    case Algorithm::sbplx: return nlopt::LN_SBPLX;
+    case Algorithm::cobyla: return nlopt::LN_COBYLA;
+    case Algorithm::neldermead: return nlopt::LN_NELDERMEAD;
+    case Algorithm::global: break;
+  }
+  throw std::invalid_argument("global is not an NLopt local method");
+}
+
+enum class Stop { none, targets_met, budget };
+
+class Driver {
+ public:
+  Driver(const CalibrationSpec& spec, const MacroModel& model, const CalibrationOptions& options)
+      : spec_(spec), options_(options), t0_(Clock::now()), evaluator_(spec, model, evaluator_options()) {}
+
+  CalibrationResult run() {
+    CalibrationResult out;
+    std::string detail;
+    const std::vector<double> x0 = evaluator_.space().start();
+    EvaluationRecord last = evaluator_.evaluate(x0, "start");
+    for (int round = 0; round < spec_.scaling.rounds && stop_ == Stop::none && last.ok; ++round) {
+      const std::vector<double> x = scaled_start(spec_, evaluator_.space(), last);
+      if (same_point(x, last.x)) break;
+      last = evaluator_.evaluate(x, "scaling");
+    }
+    if (stop_ == Stop::none && spec_.algorithm.name == Algorithm::global) {
+      const int n = spec_.algorithm.screen_points > 0 ? spec_.algorithm.screen_points
+                                                      : std::max(8, 4 * evaluator_.space().dimension());
+      std::vector<std::vector<double>> points =
+          latin_hypercube(n, evaluator_.space().dimension(), spec_.algorithm.screen_seed);
+      points.resize(std::min(points.size(), static_cast<std::size_t>(remaining())));
+      evaluator_.evaluate(points, "screen");
+      detail = "screen of " + std::to_string(points.size()) + " points, then ";
+    }
+    nlopt::result code = nlopt::SUCCESS;
+    bool local_ran = false;
+    if (stop_ == Stop::none) {
+      local_ran = true;
+      code = run_local(detail);
+    }
+
+    out.history = evaluator_.history();
+    out.best = evaluator_.best();
+    out.first_within = evaluator_.first_within_tolerance();
+    out.targets_met = out.best && out.history[static_cast<std::size_t>(*out.best)].within_tolerance;
+    if (out.targets_met || stop_ == Stop::targets_met)
+      out.result = "targets met";
+    else if (stop_ == Stop::budget)
+      out.result = "budget exhausted";
+    else if (local_ran)
+      out.result = result_words(static_cast<int>(code));
+    else
+      out.result = "failure";
+    out.detail = detail.empty() ? "stopped before the optimiser" : detail;
+    out.wall_s = elapsed();
+    out.model_calls = evaluator_.model_calls();
+    for (const auto& r : out.history) out.replayed += r.replayed ? 1 : 0;
+    out.campaign_id = evaluator_.campaign_id();
+    out.spec_hash = evaluator_.spec_hash();
+    return out;
+  }
+
+ private:
+  EvaluatorOptions evaluator_options() {
+    EvaluatorOptions o;
+    o.db = options_.db;
+    o.campaign_name = options_.campaign_name;
+    o.threads = options_.threads;
+    o.on_evaluation = [this](const EvaluationRecord& r) { on_evaluation(r); };
+    return o;
+  }
+
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
+  int remaining() const {
+    return std::max(0, spec_.budget.max_evaluations - static_cast<int>(evaluator_.history().size()));
+  }
+
+  static bool same_point(const std::vector<double>& a, const std::vector<double>& b) {
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (std::fabs(a[i] - b[i]) > 1e-12) return false;
+    return true;
+  }
+
+  // After every new history entry: stop conditions and progress.
+  void on_evaluation(const EvaluationRecord& r) {
+    if (!r.replayed) {
+      run_wall_ += r.wall_s;
+      ++run_count_;
+    }
+    if (r.ok && r.within_tolerance && stop_ == Stop::none) stop_ = Stop::targets_met;
+    const int done = static_cast<int>(evaluator_.history().size());
+    if (stop_ == Stop::none && done >= spec_.budget.max_evaluations) stop_ = Stop::budget;
+    if (stop_ == Stop::none && spec_.budget.max_wall_s > 0 && elapsed() >= spec_.budget.max_wall_s)
+      stop_ = Stop::budget;
+    if (!options_.progress) return;
+    Progress p;
+    p.record = &r;
+    const auto best = evaluator_.best();
+    p.best = best ? &evaluator_.history()[static_cast<std::size_t>(*best)] : nullptr;
+    p.elapsed_s = elapsed();
+    p.max_evaluations = spec_.budget.max_evaluations;
+    if (run_count_ > 0) {
+      p.eta_s = run_wall_ / run_count_ * std::max(0, spec_.budget.max_evaluations - done);
+      if (spec_.budget.max_wall_s > 0) p.eta_s = std::min(p.eta_s, std::max(0.0, spec_.budget.max_wall_s - p.elapsed_s));
+    }
+    if (stop_ != Stop::none) p.eta_s = 0;
+    options_.progress(p);
+  }
+
+  struct LocalState {
+    Driver* driver = nullptr;
+    int calls = 0, duplicates = 0, guard = 0;
+    std::exception_ptr error;
+  };
+
+  static double objective(const std::vector<double>& x, std::vector<double>& /*grad*/, void* data) {
+    auto* s = static_cast<LocalState*>(data);
+    Driver& d = *s->driver;
+    if (d.stop_ != Stop::none) throw nlopt::forced_stop();
+    EvaluationRecord r;
+    try {
+      r = d.evaluator_.evaluate(x, "local");
+    } catch (...) {
+      s->error = std::current_exception();
+      throw nlopt::forced_stop();
+    }
+    ++s->calls;
+    if (r.duplicate_of >= 0) ++s->duplicates;
+    if (s->calls > s->guard && d.stop_ == Stop::none) d.stop_ = Stop::budget;  // revisiting known points only
+    if (d.stop_ != Stop::none) throw nlopt::forced_stop();
+    return r.objective;
+  }
+
+  nlopt::result run_local(std::string& detail) {
+    const Algorithm method = spec_.algorithm.name == Algorithm::global ? spec_.algorithm.local : spec_.algorithm.name;
+    const int n = evaluator_.space().dimension();
+    const auto best = evaluator_.best();
+    std::vector<double> x = best ? evaluator_.history()[static_cast<std::size_t>(*best)].x : evaluator_.space().start();
+    const std::string from = best ? "#" + std::to_string(*best + 1) : "the start";
+
+    nlopt::opt opt(to_nlopt(method), static_cast<unsigned>(n));
+    opt.set_lower_bounds(std::vector<double>(static_cast<std::size_t>(n), 0.0));
+    opt.set_upper_bounds(std::vector<double>(static_cast<std::size_t>(n), 1.0));
+    LocalState state;
+    state.driver = this;
+    state.guard = 4 * spec_.budget.max_evaluations + 50;
+    opt.set_min_objective(objective, &state);
+    opt.set_stopval(stop_value(spec_.targets));
+    if (spec_.algorithm.xtol_abs > 0) opt.set_xtol_abs(spec_.algorithm.xtol_abs);
+    if (spec_.algorithm.ftol_rel > 0) opt.set_ftol_rel(spec_.algorithm.ftol_rel);
+    opt.set_initial_step(std::vector<double>(static_cast<std::size_t>(n), spec_.algorithm.initial_step));
+
+    nlopt::result code;
+    std::string message;
+    double f = 0;
+    try {
+      code = opt.optimize(x, f);
+    } catch (const nlopt::forced_stop&) {
+      code = nlopt::FORCED_STOP;
+    } catch (const nlopt::roundoff_limited&) {
+      code = nlopt::ROUNDOFF_LIMITED;
+    } catch (const std::invalid_argument& e) {
+      code = nlopt::INVALID_ARGS;
+      message = e.what();
+    } catch (const std::bad_alloc&) {
+      code = nlopt::OUT_OF_MEMORY;
+    } catch (const std::runtime_error& e) {
+      code = nlopt::FAILURE;
+      message = e.what();
+    }
+    if (state.error) std::rethrow_exception(state.error);
+    const std::string why = code == nlopt::FORCED_STOP && stop_ == Stop::targets_met ? "stopped, targets met"
+                            : code == nlopt::FORCED_STOP && stop_ == Stop::budget    ? "stopped, budget spent"
+                                                                                     : nlopt_code_name(code);
+    detail += std::string(name(method)) + " from " + from + ": " + why + " after " +
+              std::to_string(state.calls) + " objective calls (" + std::to_string(state.duplicates) +
+              " repeated points)" + (message.empty() ? "" : ": " + message);
+    return code;
+  }
+
+  const CalibrationSpec& spec_;
+  CalibrationOptions options_;
+  Clock::time_point t0_;
+  Stop stop_ = Stop::none;
+  double run_wall_ = 0;
+  int run_count_ = 0;
+  Evaluator evaluator_;  // last: its callback uses the members above
+};
+
+}  // namespace
+
+std::vector<double> scaled_start(const CalibrationSpec& spec, const ParameterSpace& space, const EvaluationRecord& from) {
+  lab::MicroParams p = from.params;
+  for (const ScalingGroup& g : spec.scaling.groups) {
+    const int k = static_cast<int>(g.property);
+    const double factor = spec.targets[static_cast<std::size_t>(k)].value / from.mean[static_cast<std::size_t>(k)];
+    if (!(std::isfinite(factor) && factor > 0)) continue;
+    for (const auto& n : g.parameters) {
+      const int i = space.index(n);
+      if (i < 0) continue;
+      lab::set_param(p, n, space.clip(i, lab::get_param(p, n) * factor));
+    }
+  }
+  std::vector<double> x = space.to_unit(p);
+  for (double& u : x) u = std::clamp(u, 0.0, 1.0);
+  return x;
+}
+
+CalibrationResult run_calibration(const CalibrationSpec& spec, const MacroModel& model,
+                                  const CalibrationOptions& options) {
+  Driver driver(spec, model, options);
+  return driver.run();
+}
+
+}  // namespace dem::calibrate

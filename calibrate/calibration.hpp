@@ -1,0 +1,64 @@
+#pragma once
+// The calibration loop: a physics-informed start (evaluate the initial guess, rescale the
+// stiffnesses by E_target / E and each bond strength by its strength ratio, evaluate again),
+// for "global" a Latin hypercube screen evaluated in parallel, then an NLopt derivative-free
+// local method in normalised coordinates from the best point so far. It stops as soon as every
+// property is within its tolerance (checked after each evaluation; NLopt's stopval is the
+// objective below which that is guaranteed), or when the budget is spent. The best point is
+// tracked here, not taken from NLopt.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "calibrate/evaluator.hpp"
+#include "calibrate/macro_model.hpp"
+#include "calibrate/spec.hpp"
+#include "store/results_db.hpp"
+
+namespace dem::calibrate {
+
+// NLopt's result codes in plain words: "success", "targets met" (stopval reached), "tolerance
+// reached" (ftol/xtol), "budget exhausted" (maxeval/maxtime), "roundoff-limited", "forced stop",
+// "failure" (failure, invalid arguments, out of memory).
+std::string result_words(int nlopt_result);
+
+struct Progress {
+  const EvaluationRecord* record = nullptr;  // the evaluation just finished
+  const EvaluationRecord* best = nullptr;    // the best so far (nullptr: none succeeded yet)
+  double elapsed_s = 0;
+  double eta_s = -1;  // until the budget is spent (-1: unknown)
+  int max_evaluations = 0;
+};
+
+struct CalibrationOptions {
+  store::ResultsDb* db = nullptr;
+  std::string campaign_name;  // default: the spec name
+  int threads = 0;            // parallel test runs (0: all hardware threads)
+  std::function<void(const Progress&)> progress;
+};
+
+struct CalibrationResult {
+  std::vector<EvaluationRecord> history;
+  std::optional<int> best;            // index into history (a successful evaluation)
+  std::optional<int> first_within;    // the first evaluation with every target met
+  bool targets_met = false;           // the best point meets every tolerance
+  std::string result;                 // plain words (see result_words), or "targets met"
+  std::string detail;                 // e.g. "LN_BOBYQA: XTOL_REACHED after 23 calls"
+  double wall_s = 0;
+  std::int64_t model_calls = 0;       // test runs executed in this session
+  int replayed = 0;                   // evaluations read back from the database
+  std::int64_t campaign_id = 0;
+  std::string spec_hash;
+};
+
+CalibrationResult run_calibration(const CalibrationSpec& spec, const MacroModel& model,
+                                  const CalibrationOptions& options = {});
+
+// The physics-informed rescaling of one evaluated point: each group's free parameters times
+// target / DEM mean of the group's property, clipped to the bounds. Returns the new coordinates.
+std::vector<double> scaled_start(const CalibrationSpec& spec, const ParameterSpace& space,
+                                 const EvaluationRecord& from);
+
+}  // namespace dem::calibrate

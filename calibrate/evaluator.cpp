@@ -1,0 +1,510 @@
+#include "calibrate/evaluator.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <exception>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "store/stable_hash.hpp"
+
+namespace dem::calibrate {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string format12(double v) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.12g", v);
+  return buffer;
+}
+
+std::string my_host() {
+  std::array<char, 256> buffer{};
+  if (gethostname(buffer.data(), buffer.size() - 1) != 0) return "unknown";
+  return buffer.data();
+}
+
+// The value of a required outcome, or an error text.
+std::optional<std::string> check_outcome(const TestOutcome& out, const char* name) {
+  const auto it = out.values.find(name);
+  if (it == out.values.end()) return std::string("the model returned no '") + name + "'";
+  if (!(std::isfinite(it->second) && it->second > 0)) {
+    char buffer[128];
+    std::snprintf(buffer, sizeof buffer, "%s = %g is not a positive finite number", name, it->second);
+    return std::string(buffer);
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> check_outcome(LabTest test, const TestOutcome& out) {
+  if (test == LabTest::uniaxial) {
+    for (const char* n : {"E", "nu", "ucs"})
+      if (auto e = check_outcome(out, n)) return e;
+    return std::nullopt;
+  }
+  return check_outcome(out, "tensile");
+}
+
+std::uint64_t splitmix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
+// ---- shared state of the worker pool -------------------------------------------------------------
+
+struct Evaluator::Shared {
+  std::atomic<std::int64_t> model_calls{0};
+  std::string host = my_host();
+  // Runs being computed, heartbeated by the pool's heartbeat thread.
+  std::mutex running_mutex;
+  std::set<std::int64_t> running;
+};
+
+struct Evaluator::Task {
+  int pending = 0;  // index into the batch's pending evaluations
+  LabTest test = LabTest::uniaxial;
+  std::size_t seed_index = 0;
+  std::uint64_t seed = 0;
+  const lab::MicroParams* params = nullptr;
+  std::optional<std::int64_t> evaluation_id;
+  // results
+  bool ok = false;
+  bool executed = false, reused = false;
+  std::string error;
+  std::map<std::string, double> values;
+  double finished_s = 0;  // since the batch started
+};
+
+struct Evaluator::Pending {
+  int slot = 0;  // position in the returned vector
+  EvaluationRecord record;
+  std::optional<std::int64_t> evaluation_id;
+  Clock::time_point t0;
+};
+
+Evaluator::Evaluator(const CalibrationSpec& spec, MacroModel model, EvaluatorOptions options)
+    : spec_(spec), model_(std::move(model)), options_(std::move(options)), space_(spec), shared_(new Shared) {
+  if (!model_.run) throw std::invalid_argument("Evaluator: the macro model has no run function");
+  if (model_.id.empty()) throw std::invalid_argument("Evaluator: the macro model has no id");
+  const nlohmann::json campaign = campaign_spec(spec_, model_.id);
+  spec_hash_ = store::stable_hash(campaign.dump());
+  if (options_.db) {
+    const std::string name = options_.campaign_name.empty() ? spec_.name : options_.campaign_name;
+    campaign_id_ = options_.db->ensure_campaign("calibration", name, campaign, DEM_CODE_VERSION);
+  }
+}
+
+Evaluator::~Evaluator() = default;
+
+nlohmann::json Evaluator::campaign_spec(const CalibrationSpec& spec, const std::string& model_id) {
+  return {{"calibration", identity_json(spec)}, {"model", model_id}, {"code_version", DEM_CODE_VERSION}};
+}
+
+std::string Evaluator::evaluation_key(const lab::MicroParams& p) const {
+  std::string text = spec_hash_;
+  for (const auto& n : lab::micro_param_names()) text += "|" + n + "=" + format12(lab::get_param(p, n));
+  return store::stable_hash(text);
+}
+
+std::string Evaluator::run_key(LabTest test, const lab::MicroParams& p, std::uint64_t seed) const {
+  nlohmann::json sample;
+  if (test == LabTest::uniaxial)
+    sample = {{"width", spec_.ucs.width}, {"height", spec_.ucs.height}};
+  else
+    sample = {{"diameter", spec_.brazilian.diameter}};
+  sample["d_mean"] = spec_.ucs.sizes.d_mean;
+  sample["size_ratio"] = spec_.ucs.sizes.size_ratio;
+  sample["void_ratio"] = spec_.ucs.void_ratio;
+  nlohmann::json params = nlohmann::json::object();
+  for (const auto& n : lab::micro_param_names()) params[n] = format12(lab::get_param(p, n));
+  nlohmann::json lab = identity_json(spec_)["lab"];
+  const nlohmann::json key = {{"model", model_.id},   {"scene", scene_name(test)}, {"sample", sample},
+                              {"lab", lab},           {"params", params},          {"seed", seed},
+                              {"code_version", DEM_CODE_VERSION}};
+  return store::stable_hash(key.dump());
+}
+
+std::int64_t Evaluator::model_calls() const { return shared_->model_calls.load(); }
+
+std::optional<int> Evaluator::best() const {
+  // A point meeting every tolerance beats any that does not, whatever their objectives.
+  std::optional<int> best;
+  for (const auto& r : history_) {
+    if (!r.ok) continue;
+    if (!best) {
+      best = r.index;
+      continue;
+    }
+    const EvaluationRecord& b = history_[static_cast<std::size_t>(*best)];
+    if (r.within_tolerance != b.within_tolerance ? r.within_tolerance : r.objective < b.objective) best = r.index;
+  }
+  return best;
+}
+
+std::optional<int> Evaluator::first_within_tolerance() const {
+  for (const auto& r : history_)
+    if (r.ok && r.within_tolerance) return r.index;
+  return std::nullopt;
+}
+
+EvaluationRecord Evaluator::replay(const store::ResultsDb::Evaluation& e, const std::vector<double>& x,
+                                   const lab::MicroParams& p, const std::string& key) const {
+  EvaluationRecord r;
+  r.x = x;
+  r.params = p;
+  r.key = key;
+  r.replayed = true;
+  r.wall_s = e.wall_s;
+  r.objective = e.objective.value_or(0.0);
+  if (e.state == "failed") {
+    r.ok = false;
+    r.error = e.error.value_or("failed");
+    return r;
+  }
+  r.ok = true;
+  for (Property prop : kProperties) {
+    const int k = static_cast<int>(prop);
+    bool found = false;
+    for (const auto& m : e.metrics) {
+      if (m.name != name(prop)) continue;
+      r.mean[k] = m.mean;
+      r.scatter[k] = m.scatter;
+      r.rel_error[k] = m.rel_error;
+      found = true;
+    }
+    if (!found) throw std::runtime_error("evaluation " + std::to_string(e.evaluation_id) + " is complete but has no '" +
+                                         name(prop) + "' metric");
+  }
+  r.within_tolerance = within_tolerance(r.rel_error, spec_.targets);
+  return r;
+}
+
+// ---- one test run --------------------------------------------------------------------------------
+
+void Evaluator::run_task(Task& task) {
+  store::ResultsDb* db = options_.db;
+  std::optional<std::int64_t> run_id;
+  if (db) {
+    store::RunRequest request;
+    request.campaign_id = campaign_id_;
+    request.evaluation_id = task.evaluation_id;
+    request.run_key = run_key(task.test, *task.params, task.seed);
+    request.scene = scene_name(task.test);
+    request.params = lab::to_json(*task.params);
+    request.alpha = task.params->contact.bond.alpha * 100.0;  // percent, as the schema stores it
+    request.seed = static_cast<std::int64_t>(task.seed);
+    store::Claim claim = db->claim_run(request, options_.stale_after_s);
+    if (claim.status == store::ClaimStatus::busy) {
+      // Running elsewhere with a fresh heartbeat: take it over if its process is gone.
+      const auto owner = db->query("SELECT host, pid FROM runs WHERE run_id = ?1", {claim.run_id});
+      bool dead = false;
+      if (!owner.rows.empty() && owner.rows[0][0].is_string() && owner.rows[0][1].is_number_integer()) {
+        const std::string host = owner.rows[0][0].get<std::string>();
+        const auto pid = owner.rows[0][1].get<std::int64_t>();
+        dead = host == shared_->host && (pid == getpid() || (kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH));
+      }
+      if (dead) claim = db->claim_run(request, 0.0);
+    }
+    if (claim.status == store::ClaimStatus::already_complete) {
+      const auto rows = db->query("SELECT name, value FROM outcomes WHERE run_id = ?1", {claim.run_id});
+      for (const auto& row : rows.rows)
+        task.values[row[0].get<std::string>()] =
+            row[1].is_number() ? row[1].get<double>() : std::numeric_limits<double>::quiet_NaN();
+      task.reused = true;
+      if (auto err = check_outcome(task.test, TestOutcome{task.values, {}, 0, 0, 0, 0})) {
+        task.error = *err;
+      } else {
+        task.ok = true;
+      }
+      return;
+    }
+    if (claim.status == store::ClaimStatus::claimed) run_id = claim.run_id;
+    // busy and alive elsewhere: compute it here too, without recording (the other process will).
+  }
+
+  if (run_id) {
+    std::lock_guard lock(shared_->running_mutex);
+    shared_->running.insert(*run_id);
+  }
+  TestOutcome out;
+  try {
+    shared_->model_calls.fetch_add(1);
+    task.executed = true;
+    out = model_.run(task.test, *task.params, task.seed);
+    if (auto err = check_outcome(task.test, out)) {
+      task.error = *err;
+    } else {
+      task.ok = true;
+    }
+  } catch (const std::exception& e) {
+    task.error = e.what();
+  } catch (...) {
+    task.error = "unknown exception";
+  }
+  if (run_id) {
+    {
+      std::lock_guard lock(shared_->running_mutex);
+      shared_->running.erase(*run_id);
+    }
+    if (task.ok) {
+      store::RunResult result;
+      result.outcomes = out.values;
+      for (const auto& c : out.curves) result.series.push_back({c.name, c.x, c.y});
+      result.wall_s = out.wall_s;
+      result.particles = out.particles;
+      result.steps = out.steps;
+      result.threads = out.threads;
+      db->complete_run(*run_id, result);
+    } else {
+      db->fail_run(*run_id, task.error);
+    }
+  }
+  task.values = std::move(out.values);
+}
+
+void Evaluator::run_pool(std::vector<Task>& tasks) {
+  if (tasks.empty()) return;
+  int threads = options_.threads > 0 ? options_.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::clamp(threads, 1, static_cast<int>(tasks.size()));
+  const auto t0 = Clock::now();
+  std::atomic<std::size_t> next{0};
+  std::mutex error_mutex;
+  std::exception_ptr error;
+  auto worker = [&] {
+    for (;;) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= tasks.size()) return;
+      {
+        std::lock_guard lock(error_mutex);
+        if (error) return;
+      }
+      try {
+        run_task(tasks[i]);
+      } catch (...) {
+        std::lock_guard lock(error_mutex);
+        if (!error) error = std::current_exception();
+      }
+      tasks[i].finished_s = seconds_since(t0);
+    }
+  };
+
+  // Heartbeat of the runs being computed, so other processes do not take them over.
+  std::mutex beat_mutex;
+  std::condition_variable beat_cv;
+  bool done = false;
+  std::thread beat;
+  if (options_.db && options_.heartbeat_s > 0) {
+    beat = std::thread([&] {
+      std::unique_lock lock(beat_mutex);
+      while (!beat_cv.wait_for(lock, std::chrono::duration<double>(options_.heartbeat_s), [&] { return done; })) {
+        std::vector<std::int64_t> ids;
+        {
+          std::lock_guard running_lock(shared_->running_mutex);
+          ids.assign(shared_->running.begin(), shared_->running.end());
+        }
+        for (auto id : ids) {
+          try {
+            options_.db->heartbeat(id);
+          } catch (...) {  // a missed heartbeat only risks a takeover
+          }
+        }
+      }
+    });
+  }
+
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (beat.joinable()) {
+    {
+      std::lock_guard lock(beat_mutex);
+      done = true;
+    }
+    beat_cv.notify_all();
+    beat.join();
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+// ---- combining the runs of one evaluation --------------------------------------------------------
+
+void Evaluator::finish(Pending& pending, std::vector<Task>& tasks) {
+  EvaluationRecord& r = pending.record;
+  const std::size_t seeds = spec_.seeds.size();
+  std::array<std::vector<double>, kPropertyCount> values;
+  std::string error;
+  double finished = 0;
+  for (const Task& t : tasks) {  // tasks are in (evaluation, seed, test) order
+    if (t.pending != r.index) continue;
+    finished = std::max(finished, t.finished_s);
+    r.runs_executed += t.executed ? 1 : 0;
+    r.runs_reused += t.reused ? 1 : 0;
+    if (!t.ok) {
+      if (error.empty())
+        error = std::string(scene_name(t.test)) + " seed " + std::to_string(t.seed) + ": " + t.error;
+      continue;
+    }
+    if (t.test == LabTest::uniaxial) {
+      values[static_cast<int>(Property::E)].push_back(t.values.at("E"));
+      values[static_cast<int>(Property::nu)].push_back(t.values.at("nu"));
+      values[static_cast<int>(Property::ucs)].push_back(t.values.at("ucs"));
+    } else {
+      values[static_cast<int>(Property::tensile)].push_back(t.values.at("tensile"));
+    }
+  }
+  r.wall_s = finished;
+  if (error.empty()) {
+    for (int k = 0; k < kPropertyCount; ++k) {
+      if (values[k].size() != seeds) error = "internal: missing seed results";
+      r.mean[k] = mean(values[k]);
+      r.scatter[k] = sample_sd(values[k]);
+    }
+  }
+  if (!error.empty()) {
+    std::vector<double> successful;
+    for (const auto& h : history_)
+      if (h.ok) successful.push_back(h.objective);
+    r.ok = false;
+    r.error = error;
+    r.objective = failure_penalty(successful, spec_.targets);
+    if (options_.db) options_.db->fail_evaluation(*pending.evaluation_id, r.error, r.objective);
+    return;
+  }
+  r.per_seed = values;
+  r.rel_error = relative_errors(r.mean, spec_.targets);
+  r.objective = objective(r.rel_error, spec_.targets);
+  r.within_tolerance = within_tolerance(r.rel_error, spec_.targets);
+  r.ok = true;
+  if (options_.db) {
+    std::vector<store::ResultsDb::Metric> metrics;
+    for (Property p : kProperties) {
+      const int k = static_cast<int>(p);
+      metrics.push_back({name(p), r.mean[k], r.scatter[k], spec_.targets[k].value, r.rel_error[k]});
+    }
+    options_.db->complete_evaluation(*pending.evaluation_id, r.objective, metrics, r.wall_s);
+  }
+}
+
+// ---- a batch -------------------------------------------------------------------------------------
+
+std::vector<EvaluationRecord> Evaluator::evaluate(const std::vector<std::vector<double>>& xs,
+                                                  const std::string& phase) {
+  std::vector<EvaluationRecord> out(xs.size());
+  std::vector<Pending> pending;
+  std::vector<int> appended;  // slots of history entries in order (replayed or pending)
+  std::vector<std::pair<std::string, int>> batch_keys;  // key -> slot of this batch
+
+  for (std::size_t slot = 0; slot < xs.size(); ++slot) {
+    const lab::MicroParams p = space_.to_params(xs[slot]);
+    const std::string key = evaluation_key(p);
+    const auto in_session = std::find_if(keys_.begin(), keys_.end(), [&](const auto& k) { return k.first == key; });
+    if (in_session != keys_.end()) {
+      out[slot] = history_[static_cast<std::size_t>(in_session->second)];
+      out[slot].duplicate_of = in_session->second;
+      continue;
+    }
+    const auto in_batch = std::find_if(batch_keys.begin(), batch_keys.end(), [&](const auto& k) { return k.first == key; });
+    if (in_batch != batch_keys.end()) {
+      out[slot].duplicate_of = -2 - in_batch->second;  // resolved below
+      continue;
+    }
+    batch_keys.emplace_back(key, static_cast<int>(slot));
+    const int index = static_cast<int>(history_.size() + appended.size());
+    appended.push_back(static_cast<int>(slot));
+    if (options_.db) {
+      if (auto e = options_.db->find_evaluation(campaign_id_, key)) {
+        out[slot] = replay(*e, xs[slot], p, key);
+        out[slot].index = index;
+        out[slot].phase = phase;
+        continue;
+      }
+    }
+    Pending pe;
+    pe.slot = static_cast<int>(slot);
+    pe.record.index = index;
+    pe.record.phase = phase;
+    pe.record.x = xs[slot];
+    pe.record.params = p;
+    pe.record.key = key;
+    pe.t0 = Clock::now();
+    if (options_.db) pe.evaluation_id = options_.db->begin_evaluation(campaign_id_, index, key, lab::to_json(p), xs[slot]);
+    pending.push_back(std::move(pe));
+  }
+
+  // Every test of every new evaluation in one pool, in (evaluation, seed, test) order.
+  std::vector<Task> tasks;
+  for (std::size_t e = 0; e < pending.size(); ++e)
+    for (std::size_t s = 0; s < spec_.seeds.size(); ++s)
+      for (LabTest test : {LabTest::uniaxial, LabTest::brazilian}) {
+        Task t;
+        t.pending = pending[e].record.index;
+        t.test = test;
+        t.seed_index = s;
+        t.seed = spec_.seeds[s];
+        t.params = &pending[e].record.params;
+        t.evaluation_id = pending[e].evaluation_id;
+        tasks.push_back(std::move(t));
+      }
+  run_pool(tasks);
+
+  // History in order: replayed ones as they are, new ones combined (penalties see the history
+  // before them, so the order is fixed).
+  std::size_t next_pending = 0;
+  for (int slot : appended) {
+    EvaluationRecord* r = &out[static_cast<std::size_t>(slot)];
+    if (next_pending < pending.size() && pending[next_pending].slot == slot) {
+      finish(pending[next_pending], tasks);
+      *r = pending[next_pending].record;
+      ++next_pending;
+    }
+    keys_.emplace_back(r->key, r->index);
+    history_.push_back(*r);
+    if (options_.on_evaluation) options_.on_evaluation(*r);
+  }
+  for (auto& r : out)
+    if (r.duplicate_of <= -2) {
+      const int first = -2 - r.duplicate_of;
+      r = out[static_cast<std::size_t>(first)];
+      r.duplicate_of = r.index;
+    }
+  return out;
+}
+
+// ---- Latin hypercube -------------------------------------------------------------------------------
+
+std::vector<std::vector<double>> latin_hypercube(int n, int dim, std::uint64_t seed) {
+  std::vector<std::vector<double>> points(static_cast<std::size_t>(std::max(n, 0)), std::vector<double>(static_cast<std::size_t>(dim)));
+  std::uint64_t state = seed * 0x2545f4914f6cdd1dULL + 1;
+  for (int d = 0; d < dim; ++d) {
+    std::vector<int> strata(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) strata[static_cast<std::size_t>(i)] = i;
+    for (int i = n - 1; i > 0; --i) {
+      const auto j = static_cast<int>(splitmix64(state) % static_cast<std::uint64_t>(i + 1));
+      std::swap(strata[static_cast<std::size_t>(i)], strata[static_cast<std::size_t>(j)]);
+    }
+    for (int i = 0; i < n; ++i)
+      points[static_cast<std::size_t>(i)][static_cast<std::size_t>(d)] = (strata[static_cast<std::size_t>(i)] + 0.5) / n;
+  }
+  return points;
+}
+
+}  // namespace dem::calibrate

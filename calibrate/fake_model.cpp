@@ -1,0 +1,65 @@
+#include "calibrate/fake_model.hpp"
+
+#include <cmath>
+
+namespace dem::calibrate {
+
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
+lab::MacroProperties fake_properties(const lab::MicroParams& p) {
+  const double r_kn = p.contact.particle.kn / 3.0e8;
+  const double r_ks = p.contact.particle.ks / 1.2e8;
+  const double r_eb = p.contact.bond.modulus / 8.27e6;
+  const double r_c = p.contact.bond.compressive_strength / 232.4e6;
+  const double r_t = p.contact.bond.tensile_strength / 16.6e6;
+  lab::MacroProperties m;
+  m.youngs_modulus = 0.16e9 * std::pow(r_kn, 0.55) * std::pow(r_eb, 0.45) * std::pow(r_ks / r_kn, 0.08);
+  m.poisson_ratio = 0.26 * std::pow(r_ks / r_kn, -0.30);
+  m.ucs = 3.1e6 * std::pow(r_c, 0.6) * std::pow(r_t, 0.3) * std::pow(r_kn, 0.05);
+  m.tensile_strength = 0.45e6 * std::pow(r_t, 0.85) * std::pow(r_c, 0.1);
+  return m;
+}
+
+double fake_seed_factor(std::uint64_t seed, int property, double noise) {
+  const std::uint64_t h = splitmix64(seed * 8 + static_cast<std::uint64_t>(property));
+  const double n = static_cast<double>(h >> 11) * 0x1.0p-53 * 2.0 - 1.0;  // [-1, 1)
+  return 1.0 + noise * n;
+}
+
+MacroModel fake_macro_model(FakeModelOptions options) {
+  MacroModel m;
+  m.id = "fake-v1";
+  m.run = [options](LabTest test, const lab::MicroParams& p, std::uint64_t seed) {
+    const lab::MacroProperties exact = fake_properties(p);
+    TestOutcome out;
+    if (test == LabTest::uniaxial) {
+      const double e = exact.youngs_modulus * fake_seed_factor(seed, 0, options.noise);
+      const double ucs = exact.ucs * fake_seed_factor(seed, 2, options.noise);
+      out.values = {{"E", e},
+                    {"nu", exact.poisson_ratio * fake_seed_factor(seed, 1, options.noise)},
+                    {"ucs", ucs},
+                    {"crack_init_stress", 0.6 * ucs}};
+      // A linear-elastic curve up to the peak, as a stand-in for the stress-strain series.
+      out.curves.push_back({"stress_strain", {0.0, ucs / e}, {0.0, ucs}});
+    } else {
+      const double t = exact.tensile_strength * fake_seed_factor(seed, 3, options.noise);
+      out.values = {{"tensile", t}, {"crack_init_stress", 0.8 * t}};
+    }
+    out.particles = 1000;
+    out.steps = 1;
+    out.threads = 1;
+    return out;
+  };
+  return m;
+}
+
+}  // namespace dem::calibrate

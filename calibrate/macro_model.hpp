@@ -1,0 +1,42 @@
+#pragma once
+// What calibration evaluates: a model that runs one lab test (uniaxial compression or Brazilian)
+// for one parameter set and one packing seed. The real one (real_model.hpp) runs the DEM virtual
+// lab; tests and dry runs use the analytic fake (fake_model.hpp). Injected, so the optimiser,
+// the database bookkeeping and the reports are tested without the engine.
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "lab/micro_params.hpp"
+
+namespace dem::calibrate {
+
+enum class LabTest { uniaxial = 0, brazilian = 1 };
+// The scene name in the results database: "uniaxial" or "brazilian" (the lab_summary view).
+const char* scene_name(LabTest t);
+
+struct Curve {
+  std::string name;
+  std::vector<double> x, y;
+};
+
+struct TestOutcome {
+  // uniaxial: "E" (Pa), "nu" (-), "ucs" (Pa) required; brazilian: "tensile" (Pa) required.
+  // Further values (crack_init_stress, peak_strain, bonds, ...) are stored as outcomes too.
+  std::map<std::string, double> values;
+  std::vector<Curve> curves;  // stored as series
+  double wall_s = 0;
+  std::int64_t particles = 0, steps = 0;
+  int threads = 0;
+};
+
+struct MacroModel {
+  // Enters every run and evaluation key, so results of different models never mix.
+  std::string id;
+  // Must be safe to call from several threads at once; may throw (the evaluation then fails).
+  std::function<TestOutcome(LabTest, const lab::MicroParams&, std::uint64_t seed)> run;
+};
+
+}  // namespace dem::calibrate

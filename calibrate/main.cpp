@@ -1,0 +1,181 @@
+// `calibrate`: fits the micro-parameters of the cemented-rock model to the Table 2 macro
+// properties with the uniaxial compression and Brazilian tests of the virtual lab.
+//
+//   calibrate TARGETS.json [--db PATH] [--output PATH] [--json] [--algorithm NAME]
+//             [--max-evaluations N] [--seeds K] [--threads N] [--quiet] [--model dem|fake]
+//             [--scaling-rounds N]
+//   calibrate compare TARGETS.json --algorithms LN_BOBYQA,LN_SBPLX,... --starts N [same options]
+//
+// Exit codes: 0 finished (the result says whether the targets were met), 1 runtime error,
+// 2 bad input (spec or command line; nothing written).
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "calibrate/calibration.hpp"
+#include "calibrate/compare.hpp"
+#include "calibrate/fake_model.hpp"
+#include "calibrate/real_model.hpp"
+#include "calibrate/report.hpp"
+#include "calibrate/spec.hpp"
+#include "core/errors.hpp"
+#include "store/results_db.hpp"
+
+namespace {
+
+using namespace dem::calibrate;
+
+struct CommonOptions {
+  std::string targets;
+  std::string db = "results/dem.sqlite";
+  bool json = false, quiet = false;
+  int max_evaluations = 0, seeds = 0, threads = 0, scaling_rounds = -1;
+  std::string model = "dem";
+};
+
+void add_common(CLI::App& app, CommonOptions& o) {
+  app.add_option("targets", o.targets, "calibration spec (e.g. campaigns/targets.json)")->required();
+  app.add_option("--db", o.db, "results database (default results/dem.sqlite)");
+  app.add_flag("--json", o.json, "print exactly one JSON object on stdout");
+  app.add_option("--max-evaluations", o.max_evaluations, "evaluation budget (overrides budget.max_evaluations)")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--seeds", o.seeds, "use packing seeds 1..K (overrides seeds)")->check(CLI::Range(1, 64));
+  app.add_option("--threads", o.threads, "test runs at once x threads per run (default: all cores)")
+      ->check(CLI::Range(1, 4096));
+  app.add_flag("--quiet", o.quiet, "no progress lines on stderr");
+  app.add_option("--model", o.model, "dem: the virtual lab; fake: the analytic stand-in (dry runs)")
+      ->check(CLI::IsMember({"dem", "fake"}));
+  app.add_option("--scaling-rounds", o.scaling_rounds, "physics-informed start rounds (overrides scaling_start.rounds)")
+      ->check(CLI::Range(0, 5));
+}
+
+void apply_overrides(CalibrationSpec& spec, const CommonOptions& o) {
+  if (o.max_evaluations > 0) spec.budget.max_evaluations = o.max_evaluations;
+  if (o.seeds > 0) {
+    spec.seeds.clear();
+    for (int s = 1; s <= o.seeds; ++s) spec.seeds.push_back(static_cast<std::uint64_t>(s));
+  }
+  if (o.scaling_rounds >= 0) spec.scaling.rounds = o.scaling_rounds;
+}
+
+int total_threads(const CommonOptions& o) {
+  return o.threads > 0 ? o.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
+// Parallel test runs over the cores, and OpenMP threads inside each run for what is left.
+MacroModel make_model(const CalibrationSpec& spec, const CommonOptions& o, int& workers) {
+  const int total = total_threads(o);
+  workers = std::min(total, static_cast<int>(2 * spec.seeds.size()));
+  if (o.model == "fake") return fake_macro_model();
+  dem::lab::LabSettings lab = spec.lab;
+  lab.threads = std::max(1, total / workers);
+  return real_macro_model(spec.ucs, spec.brazilian, lab);
+}
+
+CalibrationOptions calibration_options(dem::store::ResultsDb& db, int workers, const CommonOptions& o) {
+  CalibrationOptions c;
+  c.db = &db;
+  c.threads = workers;
+  if (!o.quiet) c.progress = [](const Progress& p) { std::cerr << progress_line(p) << std::endl; };
+  return c;
+}
+
+std::vector<Algorithm> parse_algorithms(const std::string& list) {
+  std::vector<Algorithm> out;
+  std::stringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item.empty()) continue;
+    out.push_back(algorithm_from_name(item, "--algorithms"));
+  }
+  if (out.empty()) throw dem::InputError("--algorithms: give at least one of " + allowed_algorithms());
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"calibrate: fit the cemented-rock micro-parameters to the Table 2 macro properties"};
+  CommonOptions main_opts, compare_opts;
+  std::string output = "results/calibrated.json", algorithm;
+  add_common(app, main_opts);
+  app.add_option("--output", output, "calibrated parameter set (default results/calibrated.json; chart beside it)");
+  app.add_option("--algorithm", algorithm, "optimiser: " + allowed_algorithms());
+
+  auto* compare = app.add_subcommand("compare", "run each algorithm from several starts (optimiser stability map)");
+  std::string algorithms = "LN_BOBYQA,LN_SBPLX,LN_COBYLA,LN_NELDERMEAD,global";
+  int starts = 3;
+  add_common(*compare, compare_opts);
+  compare->add_option("--algorithms", algorithms, "comma-separated list of " + allowed_algorithms());
+  compare->add_option("--starts", starts, "starting points per algorithm (the spec's start + Latin hypercube)")
+      ->check(CLI::Range(1, 1000));
+
+  // `calibrate compare ...` is the subcommand; anything else is the main form.
+  const bool comparing = argc > 1 && std::string(argv[1]) == "compare";
+  try {
+    if (comparing)
+      compare->parse(argc - 1, argv + 1);
+    else
+      app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << (comparing ? compare->help() : app.help());
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "calibrate: " << e.what() << "\n" << "run 'calibrate --help' for usage\n";
+    return 2;
+  }
+  CommonOptions& o = comparing ? compare_opts : main_opts;
+
+  try {
+    CalibrationSpec spec = load_spec(o.targets);
+    apply_overrides(spec, o);
+    if (!comparing && !algorithm.empty()) spec.algorithm.name = algorithm_from_name(algorithm, "--algorithm");
+    const std::vector<Algorithm> list = comparing ? parse_algorithms(algorithms) : std::vector<Algorithm>{};
+
+    int workers = 1;
+    const MacroModel model = make_model(spec, o, workers);
+    dem::store::ResultsDb db(o.db);
+
+    if (comparing) {
+      CompareOptions c;
+      c.algorithms = list;
+      c.starts = starts;
+      c.calibration = calibration_options(db, workers, o);
+      const auto rows = compare_algorithms(spec, model, c);
+      if (o.json)
+        std::cout << compare_json(rows).dump() << "\n";
+      else
+        std::cout << compare_table(rows);
+      return 0;
+    }
+
+    const CalibrationResult result = run_calibration(spec, model, calibration_options(db, workers, o));
+    const std::string chart = chart_path_for(output);
+    if (result.best) {
+      write_file_atomic(output, calibrated_json(spec, result).dump(2) + "\n");
+      write_history_chart(spec, result, chart);
+    }
+    if (o.json) {
+      std::cout << summary_json(spec, result).dump() << "\n";
+    } else {
+      std::cout << summary_table(spec, result);
+      if (result.best) std::cout << "Output:      " << output << " (chart " << chart << "), database " << o.db << "\n";
+    }
+    if (!result.best) {
+      std::cerr << "calibrate: no evaluation succeeded (see the errors in " << o.db << "); nothing calibrated written\n";
+      return 1;
+    }
+    return 0;
+  } catch (const dem::InputError& e) {
+    std::cerr << "calibrate: input error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "calibrate: " << e.what() << "\n";
+    return 1;
+  }
+}

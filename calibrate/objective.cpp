@@ -1,0 +1,60 @@
+#include "calibrate/objective.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace dem::calibrate {
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+double sample_sd(const std::vector<double>& v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  if (v.size() == 1) return 0.0;
+  const double m = mean(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+
+PropertyArray relative_errors(const PropertyArray& dem, const std::array<Target, kPropertyCount>& targets) {
+  PropertyArray rel{};
+  for (int k = 0; k < kPropertyCount; ++k) rel[k] = (dem[k] - targets[k].value) / targets[k].value;
+  return rel;
+}
+
+double objective(const PropertyArray& rel, const std::array<Target, kPropertyCount>& targets) {
+  double f = 0;
+  for (int k = 0; k < kPropertyCount; ++k) f += targets[k].weight * rel[k] * rel[k];
+  return f;
+}
+
+bool within_tolerance(double rel_error, const Target& target) { return std::fabs(rel_error) <= target.tolerance; }
+
+bool within_tolerance(const PropertyArray& rel, const std::array<Target, kPropertyCount>& targets) {
+  for (int k = 0; k < kPropertyCount; ++k)
+    if (!within_tolerance(rel[k], targets[k])) return false;
+  return true;
+}
+
+double stop_value(const std::array<Target, kPropertyCount>& targets) {
+  double v = std::numeric_limits<double>::infinity();
+  for (const Target& t : targets) v = std::min(v, t.weight * t.tolerance * t.tolerance);
+  return v;
+}
+
+double failure_penalty(const std::vector<double>& objectives, const std::array<Target, kPropertyCount>& targets) {
+  double floor = 0;
+  for (const Target& t : targets) floor += t.weight;
+  double worst = 0;
+  for (double f : objectives)
+    if (std::isfinite(f)) worst = std::max(worst, f);
+  return std::max(floor, 2.0 * worst);
+}
+
+}  // namespace dem::calibrate

@@ -1,0 +1,35 @@
+#pragma once
+// How far the DEM macro properties are from the targets: relative errors, the weighted
+// least-squares objective sum_k w_k ((dem_k - target_k) / target_k)^2, the tolerance test, and
+// the finite penalty a failed evaluation reports to the optimiser.
+#include <array>
+#include <vector>
+
+#include "calibrate/spec.hpp"
+
+namespace dem::calibrate {
+
+using PropertyArray = std::array<double, kPropertyCount>;
+
+// Mean and sample standard deviation (n - 1; 0 for a single value), two-pass.
+double mean(const std::vector<double>& v);
+double sample_sd(const std::vector<double>& v);
+
+// (dem - target) / target for each property.
+PropertyArray relative_errors(const PropertyArray& dem, const std::array<Target, kPropertyCount>& targets);
+double objective(const PropertyArray& rel_errors, const std::array<Target, kPropertyCount>& targets);
+// |rel_k| <= tolerance_k for every property.
+bool within_tolerance(const PropertyArray& rel_errors, const std::array<Target, kPropertyCount>& targets);
+bool within_tolerance(double rel_error, const Target& target);
+
+// An objective value strictly below which every property is within its tolerance
+// (min_k w_k tol_k^2): NLopt's stopval.
+double stop_value(const std::array<Target, kPropertyCount>& targets);
+
+// What a failed evaluation reports: finite, above everything seen so far: twice the largest
+// objective of the successful evaluations so far (not earlier penalties, so failures in a row do
+// not escalate), at least sum_k w_k (every property 100 % off).
+double failure_penalty(const std::vector<double>& successful_objectives,
+                       const std::array<Target, kPropertyCount>& targets);
+
+}  // namespace dem::calibrate

@@ -1,0 +1,309 @@
+#include "calibrate/report.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/errors.hpp"
+#include "plot/chart.hpp"
+
+namespace dem::calibrate {
+
+namespace {
+
+std::string format(const char* fmt, double v) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, fmt, v);
+  return buffer;
+}
+
+// Value in the table's unit: GPa for E, MPa for strengths, - for nu.
+struct Unit {
+  double scale;
+  const char* name;
+};
+Unit unit(Property p) {
+  switch (p) {
+    case Property::E: return {1e9, "GPa"};
+    case Property::nu: return {1.0, ""};
+    case Property::ucs:
+    case Property::tensile: return {1e6, "MPa"};
+  }
+  return {1.0, ""};
+}
+
+std::string with_unit(Property p, double v, const char* fmt = "%.4g") {
+  const Unit u = unit(p);
+  if (!std::isfinite(v)) return "-";
+  std::string s = format(fmt, v / u.scale);
+  if (*u.name) s += std::string(" ") + u.name;
+  return s;
+}
+
+std::string pad(const std::string& s, std::size_t width) {
+  return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' ');
+}
+
+std::string duration(double s) {
+  if (s < 0) return "?";
+  if (s < 120) return format("%.1f s", s);
+  if (s < 7200) return format("%.1f min", s / 60);
+  return format("%.2f h", s / 3600);
+}
+
+const EvaluationRecord* best_record(const CalibrationResult& r) {
+  return r.best ? &r.history[static_cast<std::size_t>(*r.best)] : nullptr;
+}
+
+nlohmann::json nullable(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+}  // namespace
+
+nlohmann::json summary_json(const CalibrationSpec& spec, const CalibrationResult& result) {
+  const EvaluationRecord* best = best_record(result);
+  nlohmann::json properties = nlohmann::json::object();
+  for (Property p : kProperties) {
+    const int k = static_cast<int>(p);
+    const Target& t = spec.targets[static_cast<std::size_t>(k)];
+    nlohmann::json j = {{"target", t.value}, {"tolerance", t.tolerance}};
+    if (best) {
+      j["dem"] = nullable(best->mean[k]);
+      j["scatter"] = nullable(best->scatter[k]);
+      j["rel_error"] = nullable(best->rel_error[k]);
+      j["within_tolerance"] = within_tolerance(best->rel_error[k], t);
+    } else {
+      j["dem"] = j["scatter"] = j["rel_error"] = nullptr;
+      j["within_tolerance"] = false;
+    }
+    properties[name(p)] = j;
+  }
+  nlohmann::json parameters = nlohmann::json::object();
+  if (best)
+    for (const auto& f : spec.free) parameters[f.name] = lab::get_param(best->params, f.name);
+  return {{"properties", properties},
+          {"evaluations", result.history.size()},
+          {"wall_s", result.wall_s},
+          {"result", result.result},
+          {"targets_met", result.targets_met},
+          {"best_evaluation", best ? nlohmann::json(best->index + 1) : nlohmann::json(nullptr)},
+          {"model_calls", result.model_calls},
+          {"replayed", result.replayed},
+          {"parameters", parameters}};
+}
+
+nlohmann::json calibrated_json(const CalibrationSpec& spec, const CalibrationResult& result) {
+  const EvaluationRecord* best = best_record(result);
+  if (!best)
+    throw std::runtime_error("no evaluation succeeded (" + std::to_string(result.history.size()) +
+                             " failed); nothing calibrated to write");
+  nlohmann::json j = {{"parameters", lab::to_json(best->params)}};
+  nlohmann::json targets = nlohmann::json::object(), achieved = nlohmann::json::object();
+  for (Property p : kProperties) {
+    const int k = static_cast<int>(p);
+    const Target& t = spec.targets[static_cast<std::size_t>(k)];
+    targets[name(p)] = {{"value", t.value}, {"tolerance", t.tolerance}, {"weight", t.weight}};
+    achieved[name(p)] = {{"dem", best->mean[k]},
+                         {"scatter", best->scatter[k]},
+                         {"rel_error", best->rel_error[k]},
+                         {"within_tolerance", within_tolerance(best->rel_error[k], t)}};
+  }
+  nlohmann::json free = nlohmann::json::array();
+  for (const auto& f : spec.free) free.push_back(f.name);
+  j["calibration"] = {{"name", spec.name},
+                      {"spec_hash", result.spec_hash},
+                      {"code_version", DEM_CODE_VERSION},
+                      {"targets", targets},
+                      {"achieved", achieved},
+                      {"free", free},
+                      {"seeds", spec.seeds},
+                      {"algorithm", name(spec.algorithm.name)},
+                      {"evaluations", result.history.size()},
+                      {"best_evaluation", best->index + 1},
+                      {"result", result.result},
+                      {"targets_met", result.targets_met},
+                      {"detail", result.detail}};
+  return j;
+}
+
+lab::MicroParams load_calibrated(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot be read");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path + ": not valid JSON: " + e.what());
+  }
+  if (j.is_object()) {
+    j.erase("calibration");
+    if (j.contains("parameters")) {
+      if (j.size() != 1) throw InputError(path + ": next to \"parameters\" only \"calibration\" is allowed");
+      return lab::micro_params_from_json(j["parameters"], path + ": parameters");
+    }
+  }
+  return lab::micro_params_from_json(j, path);
+}
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  if (target.has_parent_path()) fs::create_directories(target.parent_path());
+  const fs::path tmp = target.string() + ".tmp-" + std::to_string(getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  std::error_code ec;
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove(tmp);
+    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path + ": " + ec.message());
+  }
+}
+
+std::string chart_path_for(const std::string& output_path) {
+  std::filesystem::path p(output_path);
+  p.replace_extension(".png");
+  return p.string();
+}
+
+void write_history_chart(const CalibrationSpec& spec, const CalibrationResult& result, const std::string& path) {
+  namespace fs = std::filesystem;
+  constexpr double kErrorFloor = 0.01;  // percent
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  plot::Chart objective;
+  objective.title = "Objective sum w ((DEM - target) / target)^2";
+  objective.x.label = "evaluation";
+  objective.y.label = "objective";
+  objective.y.log = true;
+  plot::Series ok, failed, best;
+  ok.label = "evaluation";
+  failed.label = "failed (penalty)";
+  best.label = "best so far";
+  ok.style = plot::Style::line_points;
+  failed.style = plot::Style::points;
+  double best_so_far = std::numeric_limits<double>::infinity();
+  std::array<plot::Series, kPropertyCount> errors;
+  for (Property p : kProperties) {
+    errors[static_cast<std::size_t>(p)].label = name(p);
+    errors[static_cast<std::size_t>(p)].style = plot::Style::line_points;
+  }
+  for (const auto& r : result.history) {
+    const double n = r.index + 1;
+    ok.x.push_back(n);
+    ok.y.push_back(r.ok && r.objective > 0 ? r.objective : nan);
+    if (!r.ok) {
+      failed.x.push_back(n);
+      failed.y.push_back(r.objective);
+    }
+    if (r.ok) best_so_far = std::min(best_so_far, r.objective);
+    best.x.push_back(n);
+    best.y.push_back(std::isfinite(best_so_far) && best_so_far > 0 ? best_so_far : nan);
+    for (int k = 0; k < kPropertyCount; ++k) {
+      errors[static_cast<std::size_t>(k)].x.push_back(n);
+      // Floored at 0.01 % so that an exact match (the stiffness rescaling can hit E to 1e-12) stays on the chart.
+      const double e = std::max(std::fabs(r.rel_error[static_cast<std::size_t>(k)]) * 100, kErrorFloor);
+      errors[static_cast<std::size_t>(k)].y.push_back(r.ok ? e : nan);
+    }
+  }
+  best.dashed = true;
+  objective.series = {ok, best};
+  if (!failed.x.empty()) objective.series.push_back(failed);
+
+  plot::Chart rel;
+  rel.title = "Relative error |DEM - target| / target";
+  rel.x.label = "evaluation";
+  rel.y.label = "relative error (%, floored at 0.01)";
+  rel.y.log = true;
+  for (const auto& s : errors) rel.series.push_back(s);
+  std::vector<double> tolerances;
+  for (const Target& t : spec.targets)
+    if (std::find(tolerances.begin(), tolerances.end(), t.tolerance) == tolerances.end()) tolerances.push_back(t.tolerance);
+  const double last = result.history.empty() ? 1.0 : static_cast<double>(result.history.size());
+  for (double tol : tolerances) {
+    plot::Series line;
+    line.label = "tolerance " + format("%g", tol * 100) + " %";
+    line.x = {1.0, std::max(last, 2.0)};
+    line.y = {tol * 100, tol * 100};
+    line.dashed = true;
+    line.color = plot::Color{0.3, 0.3, 0.3};
+    rel.series.push_back(line);
+  }
+  const std::string title = "Calibration " + spec.name + ": " + result.result + " (" +
+                            std::to_string(result.history.size()) + " evaluations)";
+  const fs::path target(path);
+  if (target.has_parent_path()) fs::create_directories(target.parent_path());
+  const std::string tmp = path + ".tmp-" + std::to_string(getpid());
+  plot::write_chart_grid_png({objective, rel}, 2, title, tmp);
+  std::error_code ec;
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove(tmp);
+    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  }
+}
+
+std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& result) {
+  const EvaluationRecord* best = best_record(result);
+  std::ostringstream out;
+  out << "Calibration '" << spec.name << "' (" << name(spec.algorithm.name) << ", " << spec.seeds.size()
+      << " packing seeds)\n\n";
+  out << pad("Property", 27) << pad("Target", 12) << pad("DEM mean", 12) << pad("Seed scatter", 14)
+      << pad("Error %", 9) << "Within tolerance\n";
+  for (Property p : kProperties) {
+    const int k = static_cast<int>(p);
+    const Target& t = spec.targets[static_cast<std::size_t>(k)];
+    out << pad(label(p), 27) << pad(with_unit(p, t.value), 12);
+    if (best) {
+      out << pad(with_unit(p, best->mean[k]), 12) << pad(with_unit(p, best->scatter[k], "%.2g"), 14)
+          << pad(format("%+.2f", best->rel_error[k] * 100), 9)
+          << (within_tolerance(best->rel_error[k], t) ? "yes" : "no") << " (+-" << format("%g", t.tolerance * 100)
+          << " %)\n";
+    } else {
+      out << pad("-", 12) << pad("-", 14) << pad("-", 9) << "no\n";
+    }
+  }
+  if (best) {
+    out << "\nCalibrated parameters (evaluation #" << best->index + 1 << "):\n";
+    for (const auto& f : spec.free)
+      out << "  " << pad(f.name, 27) << format("%.6g", lab::get_param(best->params, f.name)) << "   [" << format("%.3g", f.min)
+          << ", " << format("%.3g", f.max) << ", " << name(f.scale) << "]\n";
+  }
+  out << "\nEvaluations: " << result.history.size() << " (" << result.replayed << " replayed from the database, "
+      << result.model_calls << " test runs executed)\n";
+  out << "Wall time:   " << duration(result.wall_s) << "\n";
+  out << "Result:      " << result.result << " (" << result.detail << ")\n";
+  return out.str();
+}
+
+std::string progress_line(const Progress& p) {
+  const EvaluationRecord& r = *p.record;
+  std::ostringstream out;
+  out << "eval " << r.index + 1 << "/" << p.max_evaluations << " " << r.phase;
+  if (r.replayed) out << " (replayed)";
+  out << ":";
+  if (r.ok) {
+    for (Property prop : kProperties)
+      out << " " << name(prop) << " " << format("%+.1f%%", r.rel_error[static_cast<std::size_t>(prop)] * 100);
+    out << " | obj " << format("%.3g", r.objective) << (r.within_tolerance ? " (within tolerance)" : "");
+  } else {
+    out << " FAILED: " << r.error << " | penalty " << format("%.3g", r.objective);
+  }
+  if (p.best)
+    out << " | best #" << p.best->index + 1 << " " << format("%.3g", p.best->objective);
+  out << " | " << duration(p.elapsed_s);
+  if (p.eta_s >= 0) out << ", ETA " << duration(p.eta_s);
+  return out.str();
+}
+
+}  // namespace dem::calibrate

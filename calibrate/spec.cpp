@@ -1,0 +1,427 @@
+#include "calibrate/spec.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "calibrate/json_fields.hpp"
+#include "core/errors.hpp"
+
+namespace dem::calibrate {
+
+using detail::fail;
+using detail::join_path;
+using detail::ObjectReader;
+using detail::require;
+using detail::show;
+using nlohmann::json;
+
+// ---- names -------------------------------------------------------------------------------------
+
+const char* name(Property p) {
+  switch (p) {
+    case Property::E: return "E";
+    case Property::nu: return "nu";
+    case Property::ucs: return "ucs";
+    case Property::tensile: return "tensile";
+  }
+  return "?";
+}
+
+const char* label(Property p) {
+  switch (p) {
+    case Property::E: return "Young's modulus E";
+    case Property::nu: return "Poisson ratio nu";
+    case Property::ucs: return "Compressive strength UCS";
+    case Property::tensile: return "Tensile strength";
+  }
+  return "?";
+}
+
+Property property_from_name(const std::string& n, const std::string& path) {
+  for (Property p : kProperties)
+    if (n == name(p)) return p;
+  fail(path, "unknown property '" + n + "' (allowed: E, nu, ucs, tensile)");
+}
+
+const char* name(Scale s) { return s == Scale::log ? "log" : "linear"; }
+
+const char* name(Algorithm a) {
+  switch (a) {
+    case Algorithm::bobyqa: return "LN_BOBYQA";
+    case Algorithm::sbplx: return "LN_SBPLX";
+    case Algorithm::cobyla: return "LN_COBYLA";
+    case Algorithm::neldermead: return "LN_NELDERMEAD";
+    case Algorithm::global: return "global";
+  }
+  return "?";
+}
+
+std::string allowed_algorithms() { return "LN_BOBYQA, LN_SBPLX, LN_COBYLA, LN_NELDERMEAD, global"; }
+
+Algorithm algorithm_from_name(const std::string& n, const std::string& path) {
+  for (Algorithm a : {Algorithm::bobyqa, Algorithm::sbplx, Algorithm::cobyla, Algorithm::neldermead, Algorithm::global})
+    if (n == name(a)) return a;
+  fail(path, "unknown algorithm '" + n + "' (allowed: " + allowed_algorithms() + ")");
+}
+
+Scale default_scale(const std::string& parameter) {
+  static const std::set<std::string> log_scaled = {"kn", "ks", "bond_modulus", "bond_compressive_strength",
+                                                   "bond_tensile_strength", "density"};
+  return log_scaled.count(parameter) ? Scale::log : Scale::linear;
+}
+
+namespace {
+
+bool is_param(const std::string& n) {
+  const auto& names = lab::micro_param_names();
+  return std::find(names.begin(), names.end(), n) != names.end();
+}
+
+std::string known_params() {
+  std::string s;
+  for (const auto& n : lab::micro_param_names()) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+// ---- sections ----------------------------------------------------------------------------------
+
+std::array<Target, kPropertyCount> parse_targets(const json& j) {
+  ObjectReader r(j, "targets", {"E", "nu", "ucs", "tensile"});
+  std::array<Target, kPropertyCount> out;
+  for (Property p : kProperties) {
+    const std::string key = name(p);
+    if (!r.has(key)) fail(r.path(key), "missing target (every property needs one: E, nu, ucs, tensile)");
+    ObjectReader t(r.at(key), r.path(key), {"value", "tolerance", "weight"});
+    Target& target = out[static_cast<int>(p)];
+    target.value = t.required_number("value");
+    require(target.value > 0, t.path("value"), "a positive number in SI units (Pa, or - for nu)", target.value);
+    target.tolerance = t.number("tolerance", target.tolerance);
+    require(target.tolerance > 0 && target.tolerance <= 1, t.path("tolerance"), "a relative tolerance in (0, 1]",
+            target.tolerance);
+    target.weight = t.number("weight", target.weight);
+    require(target.weight > 0 && target.weight <= 1e6, t.path("weight"), "a weight in (0, 1e6]", target.weight);
+  }
+  return out;
+}
+
+lab::MicroParams parse_fixed(const json& j) {
+  if (!j.is_object()) fail("fixed", "expected a JSON object of micro-parameters (got " + show(j) + ")");
+  for (const auto& [key, value] : j.items()) {
+    if (!is_param(key)) fail(join_path("fixed", key), "unknown micro-parameter (known: " + known_params() + ")");
+    if (!value.is_number()) fail(join_path("fixed", key), "expected a number (got " + show(value) + ")");
+  }
+  try {
+    return lab::micro_params_from_json(j, "fixed");
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    throw InputError(what.rfind("fixed", 0) == 0 ? what : "fixed: " + what);
+  }
+}
+
+std::vector<FreeParameter> parse_free(const json& j, const json& fixed, const lab::MicroParams& base) {
+  if (!j.is_object() || j.empty()) fail("free", "expected a non-empty JSON object {parameter: {min, max, scale}}");
+  for (const auto& [key, value] : j.items()) {
+    if (!is_param(key)) fail(join_path("free", key), "unknown micro-parameter (known: " + known_params() + ")");
+    if (fixed.contains(key)) fail(join_path("free", key), "is also in \"fixed\"; a parameter is either free or fixed");
+  }
+  std::vector<FreeParameter> out;
+  for (const auto& n : lab::micro_param_names()) {  // coordinate order: the canonical field order
+    if (!j.contains(n)) continue;
+    ObjectReader r(j.at(n), join_path("free", n), {"min", "max", "scale", "start"});
+    FreeParameter f;
+    f.name = n;
+    f.min = r.required_number("min");
+    f.max = r.required_number("max");
+    const std::string scale = r.string("scale", name(default_scale(n)));
+    if (scale == "log")
+      f.scale = Scale::log;
+    else if (scale == "linear")
+      f.scale = Scale::linear;
+    else
+      fail(r.path("scale"), "unknown scale '" + scale + "' (allowed: linear, log)");
+    if (!(f.min < f.max))
+      fail(r.path(), "min (" + show(f.min) + ") must be below max (" + show(f.max) + ")");
+    if (f.scale == Scale::log)
+      require(f.min > 0, r.path("min"), "positive for scale \"log\" (or use \"scale\": \"linear\")", f.min);
+    const bool has_start = r.has("start");
+    f.start = r.number("start", lab::get_param(base, n));
+    if (!(f.start >= f.min && f.start <= f.max))
+      fail(r.path("start"), "must lie within [min, max] = [" + show(f.min) + ", " + show(f.max) + "] (got " +
+                                show(f.start) + (has_start ? "" : ", the Table 1 or fixed value; give a start") + ")");
+    for (const char* bound : {"min", "max", "start"}) {
+      lab::MicroParams probe = base;
+      const double v = std::string(bound) == "min" ? f.min : std::string(bound) == "max" ? f.max : f.start;
+      lab::set_param(probe, n, v);
+      try {
+        lab::validate(probe);
+      } catch (const InputError& e) {
+        fail(r.path(bound), std::string("outside what the model accepts: ") + e.what());
+      }
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
+void parse_samples(const json& j, CalibrationSpec& s) {
+  ObjectReader r(j, "samples", {"ucs", "brazilian", "d_mean", "size_ratio", "void_ratio"});
+  lab::SizeDistribution sizes = s.ucs.sizes;
+  sizes.d_mean = r.number("d_mean", sizes.d_mean);
+  require(sizes.d_mean > 0 && sizes.d_mean < 1, r.path("d_mean"), "a mean particle diameter in (0, 1) m",
+          sizes.d_mean);
+  sizes.size_ratio = r.number("size_ratio", sizes.size_ratio);
+  require(sizes.size_ratio >= 1 && sizes.size_ratio <= 10, r.path("size_ratio"), "D_max / D_min in [1, 10]",
+          sizes.size_ratio);
+  double void_ratio = r.number("void_ratio", s.ucs.void_ratio);
+  require(void_ratio > 0 && void_ratio < 1, r.path("void_ratio"), "a planar void ratio in (0, 1)", void_ratio);
+  const double min_size = 10 * sizes.d_mean;
+  const std::string size_rule = "a length of at least 10 mean diameters (" + show(min_size) + " m)";
+  if (r.has("ucs")) {
+    ObjectReader u(r.at("ucs"), r.path("ucs"), {"width", "height"});
+    s.ucs.width = u.number("width", s.ucs.width);
+    s.ucs.height = u.number("height", s.ucs.height);
+    require(s.ucs.width >= min_size, u.path("width"), size_rule, s.ucs.width);
+    require(s.ucs.height >= min_size, u.path("height"), size_rule, s.ucs.height);
+  }
+  if (r.has("brazilian")) {
+    ObjectReader b(r.at("brazilian"), r.path("brazilian"), {"diameter"});
+    s.brazilian.diameter = b.number("diameter", s.brazilian.diameter);
+    require(s.brazilian.diameter >= min_size, b.path("diameter"), size_rule, s.brazilian.diameter);
+  }
+  s.ucs.sizes = s.brazilian.sizes = sizes;
+  s.ucs.void_ratio = s.brazilian.void_ratio = void_ratio;
+}
+
+std::vector<std::uint64_t> parse_seeds(const json& j) {
+  std::vector<std::uint64_t> out;
+  if (j.is_number_integer()) {  // a count: seeds 1..K
+    const auto k = j.get<std::int64_t>();
+    require(k >= 1 && k <= 64, "seeds", "a seed count in [1, 64] or a list of seeds", static_cast<double>(k));
+    for (std::int64_t i = 1; i <= k; ++i) out.push_back(static_cast<std::uint64_t>(i));
+    return out;
+  }
+  if (!j.is_array() || j.empty() || j.size() > 64)
+    fail("seeds", "expected a list of 1 to 64 packing seeds (non-negative integers) or a count (got " + show(j) + ")");
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const std::string path = "seeds[" + std::to_string(i) + "]";
+    if (!j[i].is_number_integer() || j[i].get<std::int64_t>() < 0)
+      fail(path, "expected a non-negative integer (got " + show(j[i]) + ")");
+    const auto seed = j[i].get<std::uint64_t>();
+    if (std::find(out.begin(), out.end(), seed) != out.end()) fail(path, "seed " + show(j[i]) + " is listed twice");
+    out.push_back(seed);
+  }
+  return out;
+}
+
+void parse_lab(const json& j, lab::LabSettings& lab) {
+  ObjectReader r(j, "lab",
+                 {"dt_factor", "damping", "loading_speed", "stop_fraction", "bond_gap", "max_strain", "record_every",
+                  "cache_dir"});
+  lab.dt_factor = r.number("dt_factor", lab.dt_factor);
+  require(lab.dt_factor > 0 && lab.dt_factor <= 1, r.path("dt_factor"), "a share of the critical time step in (0, 1]",
+          lab.dt_factor);
+  lab.local_damping = r.number("damping", lab.local_damping);
+  require(lab.local_damping >= 0 && lab.local_damping < 1, r.path("damping"), "a local damping in [0, 1)",
+          lab.local_damping);
+  lab.loading_speed = r.number("loading_speed", lab.loading_speed);
+  require(lab.loading_speed > 0 && lab.loading_speed <= 100, r.path("loading_speed"), "a platen speed in (0, 100] m/s",
+          lab.loading_speed);
+  lab.stop_fraction = r.number("stop_fraction", lab.stop_fraction);
+  require(lab.stop_fraction > 0 && lab.stop_fraction < 1, r.path("stop_fraction"),
+          "a share of the peak stress in (0, 1)", lab.stop_fraction);
+  lab.bond_gap = r.number("bond_gap", lab.bond_gap);
+  require(lab.bond_gap >= 0 && lab.bond_gap <= 1, r.path("bond_gap"), "a share of the mean diameter in [0, 1]",
+          lab.bond_gap);
+  lab.max_strain = r.number("max_strain", lab.max_strain);
+  require(lab.max_strain > 0 && lab.max_strain <= 1, r.path("max_strain"), "an axial strain in (0, 1]",
+          lab.max_strain);
+  const auto every = r.integer("record_every", lab.record_every);
+  require(every >= 1 && every <= 1000000, r.path("record_every"), "a step count in [1, 1e6]",
+          static_cast<double>(every));
+  lab.record_every = static_cast<int>(every);
+  lab.cache_dir = r.string("cache_dir", lab.cache_dir);
+}
+
+void parse_algorithm(const json& j, AlgorithmSpec& a) {
+  ObjectReader r(j, "algorithm",
+                 {"name", "local", "initial_step", "screen_points", "screen_seed", "xtol_abs", "ftol_rel"});
+  a.name = algorithm_from_name(r.string("name", name(a.name)), r.path("name"));
+  a.local = algorithm_from_name(r.string("local", name(a.local)), r.path("local"));
+  if (a.local == Algorithm::global)
+    fail(r.path("local"), "must be a local method (allowed: LN_BOBYQA, LN_SBPLX, LN_COBYLA, LN_NELDERMEAD)");
+  a.initial_step = r.number("initial_step", a.initial_step);
+  require(a.initial_step > 0 && a.initial_step <= 1, r.path("initial_step"),
+          "a share of each parameter range in (0, 1]", a.initial_step);
+  const auto points = r.integer("screen_points", a.screen_points);
+  require(points >= 0 && points <= 10000, r.path("screen_points"), "a point count in [0, 10000] (0: automatic)",
+          static_cast<double>(points));
+  a.screen_points = static_cast<int>(points);
+  const auto seed = r.integer("screen_seed", static_cast<std::int64_t>(a.screen_seed));
+  require(seed >= 0, r.path("screen_seed"), "a non-negative integer", static_cast<double>(seed));
+  a.screen_seed = static_cast<std::uint64_t>(seed);
+  a.xtol_abs = r.number("xtol_abs", a.xtol_abs);
+  require(a.xtol_abs >= 0 && a.xtol_abs < 1, r.path("xtol_abs"), "a step in normalised coordinates in [0, 1)",
+          a.xtol_abs);
+  a.ftol_rel = r.number("ftol_rel", a.ftol_rel);
+  require(a.ftol_rel >= 0 && a.ftol_rel < 1, r.path("ftol_rel"), "a relative tolerance in [0, 1)", a.ftol_rel);
+}
+
+std::vector<ScalingGroup> default_groups(const std::vector<FreeParameter>& free) {
+  const std::vector<std::pair<Property, std::vector<std::string>>> defaults = {
+      {Property::E, {"kn", "ks", "bond_modulus"}},
+      {Property::ucs, {"bond_compressive_strength"}},
+      {Property::tensile, {"bond_tensile_strength"}}};
+  std::vector<ScalingGroup> out;
+  for (const auto& [p, names] : defaults) {
+    ScalingGroup g{p, {}};
+    for (const auto& n : names)
+      for (const auto& f : free)
+        if (f.name == n) g.parameters.push_back(n);
+    if (!g.parameters.empty()) out.push_back(g);
+  }
+  return out;
+}
+
+void parse_scaling(const json& j, const std::vector<FreeParameter>& free, ScalingStart& s) {
+  ObjectReader r(j, "scaling_start", {"rounds", "groups"});
+  const auto rounds = r.integer("rounds", s.rounds);
+  require(rounds >= 0 && rounds <= 5, r.path("rounds"), "a number of rescaling rounds in [0, 5] (0: off)",
+          static_cast<double>(rounds));
+  s.rounds = static_cast<int>(rounds);
+  if (!r.has("groups")) return;
+  ObjectReader g(r.at("groups"), r.path("groups"), {"E", "nu", "ucs", "tensile"});
+  s.groups.clear();
+  std::set<std::string> used;
+  for (Property p : kProperties) {
+    if (!g.has(name(p))) continue;
+    const json& list = g.at(name(p));
+    const std::string path = g.path(name(p));
+    if (!list.is_array()) fail(path, "expected a list of free parameter names (got " + show(list) + ")");
+    ScalingGroup group{p, {}};
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string item = path + "[" + std::to_string(i) + "]";
+      if (!list[i].is_string()) fail(item, "expected a parameter name (got " + show(list[i]) + ")");
+      const std::string n = list[i].get<std::string>();
+      const bool is_free = std::any_of(free.begin(), free.end(), [&](const FreeParameter& f) { return f.name == n; });
+      if (!is_free) {
+        std::string names;
+        for (const auto& f : free) names += (names.empty() ? "" : ", ") + f.name;
+        fail(item, "'" + n + "' is not a free parameter (free: " + names + ")");
+      }
+      if (!used.insert(n).second) fail(item, "'" + n + "' is in two scaling groups");
+      group.parameters.push_back(n);
+    }
+    if (!group.parameters.empty()) s.groups.push_back(group);
+  }
+}
+
+void parse_budget(const json& j, Budget& b) {
+  ObjectReader r(j, "budget", {"max_evaluations", "max_wall_s"});
+  const auto n = r.integer("max_evaluations", b.max_evaluations);
+  require(n >= 1 && n <= 100000, r.path("max_evaluations"), "an evaluation count in [1, 100000]",
+          static_cast<double>(n));
+  b.max_evaluations = static_cast<int>(n);
+  b.max_wall_s = r.number("max_wall_s", b.max_wall_s);
+  require(b.max_wall_s >= 0, r.path("max_wall_s"), "a wall time in s, >= 0 (0: no limit)", b.max_wall_s);
+}
+
+}  // namespace
+
+CalibrationSpec parse_spec(const json& j) {
+  ObjectReader r(j, "", {"name", "description", "targets", "free", "fixed", "samples", "seeds", "lab", "algorithm",
+                         "scaling_start", "budget"});
+  CalibrationSpec s;
+  s.name = r.string("name", s.name);
+  if (s.name.empty()) fail("name", "must not be empty (it names the campaign in the database)");
+  s.description = r.string("description", s.description);
+  if (!r.has("targets")) fail("targets", "missing (the Table 2 targets E, nu, ucs, tensile)");
+  s.targets = parse_targets(r.at("targets"));
+  s.fixed = r.has("fixed") ? r.at("fixed") : json::object();
+  s.base = parse_fixed(s.fixed);
+  if (!r.has("free")) fail("free", "missing (the micro-parameters to calibrate, with bounds)");
+  s.free = parse_free(r.at("free"), s.fixed, s.base);
+  for (const auto& f : s.free) lab::set_param(s.base, f.name, f.start);
+  if (r.has("samples")) parse_samples(r.at("samples"), s);
+  if (r.has("seeds")) s.seeds = parse_seeds(r.at("seeds"));
+  if (r.has("lab")) parse_lab(r.at("lab"), s.lab);
+  if (r.has("algorithm")) parse_algorithm(r.at("algorithm"), s.algorithm);
+  s.scaling.groups = default_groups(s.free);
+  if (r.has("scaling_start")) parse_scaling(r.at("scaling_start"), s.free, s.scaling);
+  if (r.has("budget")) parse_budget(r.at("budget"), s.budget);
+  return s;
+}
+
+CalibrationSpec load_spec(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot be read");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(path + ": not valid JSON: " + e.what());
+  }
+  try {
+    return parse_spec(j);
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+json to_json(const CalibrationSpec& s) {
+  json targets = json::object();
+  for (Property p : kProperties) {
+    const Target& t = s.targets[static_cast<int>(p)];
+    targets[name(p)] = {{"value", t.value}, {"tolerance", t.tolerance}, {"weight", t.weight}};
+  }
+  json free = json::object();
+  for (const auto& f : s.free) free[f.name] = {{"min", f.min}, {"max", f.max}, {"scale", name(f.scale)}, {"start", f.start}};
+  json groups = json::object();
+  for (const auto& g : s.scaling.groups) groups[name(g.property)] = g.parameters;
+  return {
+      {"name", s.name},
+      {"description", s.description},
+      {"targets", targets},
+      {"free", free},
+      {"fixed", s.fixed},
+      {"samples",
+       {{"ucs", {{"width", s.ucs.width}, {"height", s.ucs.height}}},
+        {"brazilian", {{"diameter", s.brazilian.diameter}}},
+        {"d_mean", s.ucs.sizes.d_mean},
+        {"size_ratio", s.ucs.sizes.size_ratio},
+        {"void_ratio", s.ucs.void_ratio}}},
+      {"seeds", s.seeds},
+      {"lab",
+       {{"dt_factor", s.lab.dt_factor},
+        {"damping", s.lab.local_damping},
+        {"loading_speed", s.lab.loading_speed},
+        {"stop_fraction", s.lab.stop_fraction},
+        {"bond_gap", s.lab.bond_gap},
+        {"max_strain", s.lab.max_strain},
+        {"record_every", s.lab.record_every},
+        {"cache_dir", s.lab.cache_dir}}},
+      {"algorithm",
+       {{"name", name(s.algorithm.name)},
+        {"local", name(s.algorithm.local)},
+        {"initial_step", s.algorithm.initial_step},
+        {"screen_points", s.algorithm.screen_points},
+        {"screen_seed", s.algorithm.screen_seed},
+        {"xtol_abs", s.algorithm.xtol_abs},
+        {"ftol_rel", s.algorithm.ftol_rel}}},
+      {"scaling_start", {{"rounds", s.scaling.rounds}, {"groups", groups}}},
+      {"budget", {{"max_evaluations", s.budget.max_evaluations}, {"max_wall_s", s.budget.max_wall_s}}},
+  };
+}
+
+json identity_json(const CalibrationSpec& s) {
+  json j = to_json(s);
+  j.erase("budget");
+  j.erase("description");
+  j["lab"].erase("cache_dir");
+  return j;
+}
+
+}  // namespace dem::calibrate

@@ -1,0 +1,116 @@
+#pragma once
+// What a calibration is asked to do (campaigns/targets.json): the Table 2 targets with their
+// tolerances and weights, which micro-parameters are free (bounds and scale) and which are fixed,
+// the samples, packing seeds and lab settings of the two tests, the optimiser and its budget.
+//
+// Parsing is strict: an unknown field, a missing target, inverted bounds, a non-positive bound
+// on a log scale, an unknown algorithm or parameter name throws dem::InputError whose message
+// starts with the JSON path of the field ("free.kn.min: ...") and says what is allowed.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "lab/lab_test.hpp"
+#include "lab/macro_tests.hpp"
+#include "lab/micro_params.hpp"
+
+namespace dem::calibrate {
+
+// The four macro properties of Table 2, in this order everywhere (arrays, tables, JSON).
+enum class Property { E = 0, nu = 1, ucs = 2, tensile = 3 };
+inline constexpr int kPropertyCount = 4;
+inline constexpr std::array<Property, kPropertyCount> kProperties = {Property::E, Property::nu, Property::ucs,
+                                                                     Property::tensile};
+// JSON / database names: "E", "nu", "ucs", "tensile" (the outcome names of the lab_summary view).
+const char* name(Property p);
+// Human labels for tables: "Young's modulus E", ...
+const char* label(Property p);
+Property property_from_name(const std::string& name, const std::string& path);  // InputError naming path
+
+struct Target {
+  double value = 0;         // SI (Pa or -)
+  double tolerance = 0.02;  // relative: |dem - value| / value <= tolerance
+  double weight = 1.0;      // in the objective sum w ((dem - value) / value)^2
+};
+
+enum class Scale { linear, log };
+const char* name(Scale s);
+
+struct FreeParameter {
+  std::string name;  // a micro_param_names() entry
+  double min = 0, max = 0;
+  Scale scale = Scale::linear;
+  double start = 0;  // initial guess (default: the Table 1 value, or the "fixed" override)
+};
+
+// The optimisers: NLopt's derivative-free local methods, and "global": a deterministic Latin
+// hypercube screen evaluated in parallel, then the local method from its best point.
+enum class Algorithm { bobyqa, sbplx, cobyla, neldermead, global };
+const char* name(Algorithm a);  // "LN_BOBYQA", "LN_SBPLX", "LN_COBYLA", "LN_NELDERMEAD", "global"
+Algorithm algorithm_from_name(const std::string& name, const std::string& path);  // InputError naming path
+std::string allowed_algorithms();  // "LN_BOBYQA, LN_SBPLX, LN_COBYLA, LN_NELDERMEAD, global"
+
+struct AlgorithmSpec {
+  Algorithm name = Algorithm::bobyqa;
+  Algorithm local = Algorithm::bobyqa;  // the local method after the "global" screen
+  double initial_step = 0.15;           // in normalised coordinates (share of each range)
+  int screen_points = 0;                // "global": points in the screen (0: max(8, 4 n_free))
+  std::uint64_t screen_seed = 1;        // "global" and compare starts: the deterministic LHS seed
+  double xtol_abs = 1e-4;               // NLopt step tolerance in normalised coordinates (0: off)
+  double ftol_rel = 1e-8;               // NLopt relative objective tolerance (0: off)
+};
+
+// Physics-informed start: E scales about linearly with the stiffnesses, each strength with its
+// bond strength. Each round rescales the group's free parameters by target / DEM (clipped to
+// the bounds) and evaluates once more.
+struct ScalingGroup {
+  Property property;
+  std::vector<std::string> parameters;  // free parameters
+};
+struct ScalingStart {
+  int rounds = 2;  // 0: off
+  std::vector<ScalingGroup> groups;
+};
+
+struct Budget {
+  int max_evaluations = 60;
+  double max_wall_s = 0;  // 0: no limit (checked between evaluations)
+};
+
+struct CalibrationSpec {
+  std::string name = "calibration";  // the campaign name in the database
+  std::string description;
+  std::array<Target, kPropertyCount> targets;
+  std::vector<FreeParameter> free;  // in micro_param_names() order
+  lab::MicroParams base;            // Table 1 defaults with the "fixed" overrides; free ones at start
+  nlohmann::json fixed = nlohmann::json::object();  // the overrides as given
+  lab::UcsSpec ucs;
+  lab::BrazilianSpec brazilian;
+  std::vector<std::uint64_t> seeds = {1, 2, 3};  // packing seeds, the same at every evaluation
+  lab::LabSettings lab;
+  AlgorithmSpec algorithm;
+  ScalingStart scaling;
+  Budget budget;
+
+  int dimension() const { return static_cast<int>(free.size()); }
+};
+
+// Parses and validates; every missing optional field gets its default. Messages start with the
+// JSON path of the field.
+CalibrationSpec parse_spec(const nlohmann::json& j);
+// Reads a file; InputError "<path>: ..." for unreadable or malformed JSON and every parse_spec error.
+CalibrationSpec load_spec(const std::string& path);
+
+// Every field, defaults filled in: parse_spec(to_json(s)) == s.
+nlohmann::json to_json(const CalibrationSpec& s);
+// What identifies the calibration (the campaign spec): to_json without the budget and the sample
+// cache directory, which change neither the evaluations nor their order.
+nlohmann::json identity_json(const CalibrationSpec& s);
+
+// The default scale of a parameter: log for stiffnesses, moduli, strengths and density, else linear.
+Scale default_scale(const std::string& parameter);
+
+}  // namespace dem::calibrate

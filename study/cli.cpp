@@ -1,0 +1,305 @@
+#include "study/cli.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "core/errors.hpp"
+#include "study/campaign.hpp"
+#include "study/plots.hpp"
+#include "study/queries.hpp"
+
+namespace dem::study {
+
+namespace {
+
+Format format_of(bool csv, bool json) { return csv ? Format::csv : json ? Format::json : Format::text; }
+
+// The directory next to the database where a sweep keeps its samples and fields.
+std::filesystem::path db_dir(const std::string& db) {
+  const auto parent = std::filesystem::path(db).parent_path();
+  return parent.empty() ? std::filesystem::path(".") : parent;
+}
+
+nlohmann::json query_argument(const std::string& text) {
+  if (text == "null") return nullptr;
+  char* end = nullptr;
+  const long long i = std::strtoll(text.c_str(), &end, 10);
+  if (!text.empty() && end == text.c_str() + text.size()) return i;
+  const double d = std::strtod(text.c_str(), &end);
+  if (!text.empty() && end == text.c_str() + text.size()) return d;
+  return text;
+}
+
+std::string fields_table(const Scene& scene, const std::string& scale) {
+  std::ostringstream out;
+  out << "sweep dimensions (name=v1,v2,...), values at scale '" << (scale.empty() ? "base" : scale) << "':\n";
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "  %-22s %-5s %-12s %s\n", "name", "group", "value", "allowed / meaning");
+  out << buf;
+  std::snprintf(buf, sizeof buf, "  %-22s %-5s %-12s %s\n", "alpha", "-", "campaign", "0 <= alpha < alpha_critical * 100 (percent, Eq. 1)");
+  out << buf;
+  std::snprintf(buf, sizeof buf, "  %-22s %-5s %-12s %s\n", "seed", "-", "campaign", "an integer 0 <= seed <= 2^53");
+  out << buf;
+  for (const auto& f : scene_fields()) {
+    std::snprintf(buf, sizeof buf, "  %-22s %-5s %-12.6g %s; %s\n", f.name.c_str(), f.group.c_str(), f.get(scene),
+                  f.range_text().c_str(), f.doc.c_str());
+    out << buf;
+  }
+  out << "  micro-parameters (group micro, ranges checked by the engine):";
+  for (const auto& n : lab::micro_param_names())
+    if (n != "alpha") out << " " << n;
+  out << "\n";
+  return out.str();
+}
+
+struct SweepArgs {
+  std::vector<std::string> dims;
+  std::string campaign = kDefaultCampaignFile, db = kDefaultDbPath, scale, parameters, cache_dir;
+  int jobs = 0;
+  bool fields = false, json = false, dry_run = false;
+  double stale_after = 60, heartbeat = 5;
+};
+
+int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::ostream& err) {
+  // Everything that can be wrong with the input is found before the database is opened.
+  const Campaign campaign = load_campaign(a.campaign);
+  SweepRequest request;
+  request.dimensions = parse_dimensions(a.dims);
+  request.scale = a.scale;
+  if (!a.parameters.empty()) request.parameters_file = a.parameters;
+  const SweepPlan plan = build_plan(campaign, request, ctx.code_version, ctx.backend.validate);
+  if (!plan.notice.empty()) err << "study: notice: " << plan.notice << "\n";
+  if (a.stale_after <= a.heartbeat)
+    throw InputError("--stale-after (" + std::to_string(a.stale_after) + " s) must be longer than --heartbeat (" +
+                     std::to_string(a.heartbeat) + " s)");
+
+  std::string dims_text;
+  for (const auto& d : plan.dimensions)
+    dims_text += (dims_text.empty() ? "" : " x ") + std::to_string(d.values.size()) + " " + d.name;
+  if (a.dry_run) {
+    if (a.json) {
+      nlohmann::json j = {{"campaign", plan.campaign_name}, {"scale", plan.scale},
+                          {"parameters_source", plan.parameters_source}, {"campaign_spec", plan.campaign_spec}};
+      j["runs"] = nlohmann::json::array();
+      for (const auto& r : plan.runs)
+        j["runs"].push_back({{"index", r.index}, {"run_key", r.run_key}, {"label", r.label()}, {"params", r.params}});
+      out << j.dump(2) << "\n";
+    } else {
+      out << "plan: campaign " << plan.campaign_name << ", scale " << (plan.scale.empty() ? "base" : plan.scale)
+          << ", parameters " << plan.parameters_source << ", " << plan.runs.size() << " runs (" << dims_text << ")\n";
+      for (const auto& r : plan.runs) out << "  [" << r.index + 1 << "] " << r.run_key << "  " << r.label() << "\n";
+    }
+    return 0;
+  }
+  if (!ctx.backend.run)
+    throw std::runtime_error("this build of study has no direct shear runner (" +
+                             (ctx.backend.name.empty() ? std::string("none") : ctx.backend.name) +
+                             ")");
+
+  store::ResultsDb db(a.db);
+  const std::int64_t campaign_id = db.ensure_campaign("sweep", plan.campaign_name, plan.campaign_spec, ctx.code_version);
+  SweepOptions options;
+  options.cores = ctx.cores;
+  options.jobs = a.jobs;
+  options.stale_after_s = a.stale_after;
+  options.heartbeat_s = a.heartbeat;
+  options.stop = ctx.stop;
+  options.progress = &err;
+  options.cache_dir = a.cache_dir == "none" ? ""
+                      : a.cache_dir.empty() ? (db_dir(a.db) / "cache" / "samples").string()
+                                            : a.cache_dir;
+  if (a.fields) options.field_root = (db_dir(a.db) / "fields" / plan.campaign_name).string();
+
+  err << "study: campaign " << plan.campaign_name << " (id " << campaign_id << "), scale "
+      << (plan.scale.empty() ? "base" : plan.scale) << ", parameters " << plan.parameters_source << ": "
+      << plan.runs.size() << " runs (" << dims_text << "), database " << a.db << "\n";
+  const SweepReport report = run_sweep(db, campaign_id, plan.runs, ctx.backend.run, options);
+
+  if (a.json) {
+    nlohmann::json j = report.to_json();
+    j["campaign"] = plan.campaign_name;
+    j["campaign_id"] = campaign_id;
+    j["scale"] = plan.scale;
+    j["db"] = a.db;
+    out << j.dump(2) << "\n";
+  } else {
+    out << "sweep " << plan.campaign_name << " (campaign " << campaign_id << "), " << report.runs.size() << " runs on "
+        << report.workers.workers << " worker(s) x " << report.workers.threads_per_run << " thread(s): "
+        << report.count(RunOutcome::complete) << " complete, " << report.count(RunOutcome::already_complete)
+        << " already complete, " << report.count(RunOutcome::busy) << " busy elsewhere, "
+        << report.count(RunOutcome::failed) << " failed, " << report.count(RunOutcome::interrupted) << " interrupted, "
+        << report.count(RunOutcome::not_started) << " not started\n";
+    for (const auto& r : report.runs)
+      if (r.outcome == RunOutcome::failed || r.outcome == RunOutcome::interrupted)
+        out << "  " << to_string(r.outcome) << " [" << r.index + 1 << "] run " << r.run_id << " " << r.label << ": "
+            << r.error << "\n";
+    if (report.interrupted) out << "interrupted: run the same command again to resume\n";
+  }
+  return report.exit_code();
+}
+
+}  // namespace
+
+int run_cli(const std::vector<std::string>& args, const CliContext& context) {
+  std::ostream& out = context.out ? *context.out : std::cout;
+  std::ostream& err = context.err ? *context.err : std::cerr;
+
+  CLI::App app{"study: the weathering study of echelon rock joints under direct shear (paper sections 3.2, 4)"};
+  app.require_subcommand(1);
+  app.name("study");
+
+  SweepArgs sw;
+  auto* sweep = app.add_subcommand("sweep", "run the Cartesian product of the sweep dimensions, resumably");
+  sweep->add_option("dimensions", sw.dims, "name=v1,v2,... e.g. alpha=0,5,10,20 seed=1,2,3 normal_stress=0.1e6,0.3e6");
+  sweep->add_option("--campaign", sw.campaign, "campaign file")->capture_default_str();
+  sweep->add_option("--db", sw.db, "results database")->capture_default_str();
+  sweep->add_option("--jobs", sw.jobs, "cores to use (default: all): runs in parallel, threads inside runs if fewer runs")
+      ->check(CLI::PositiveNumber);
+  sweep->add_option("--scale", sw.scale, "scale of the campaign (quick, paper; default: the campaign's)");
+  sweep->add_option("--parameters", sw.parameters, "micro-parameters JSON file (overrides the campaign's)");
+  sweep->add_flag("--fields", sw.fields, "write the engine's VTK/PNG field snapshots (Figs 6-9) next to the database");
+  sweep->add_flag("--json", sw.json, "print the sweep report as JSON on stdout");
+  sweep->add_flag("--dry-run", sw.dry_run, "print the plan (run keys) and stop; nothing is written");
+  sweep->add_option("--stale-after", sw.stale_after, "seconds without heartbeat after which a running run is taken over")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sweep->add_option("--heartbeat", sw.heartbeat, "heartbeat period of running runs (s)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sweep->add_option("--cache-dir", sw.cache_dir, "sample cache directory (default: DB_DIR/cache/samples; 'none': no cache)");
+
+  std::string db_path = kDefaultDbPath;
+  bool csv = false, json = false;
+  auto add_db = [&](CLI::App* c) { c->add_option("--db", db_path, "results database")->capture_default_str(); };
+  auto add_format = [&](CLI::App* c, bool with_csv = true) {
+    CLI::Option* j = c->add_flag("--json", json, "JSON output");
+    if (with_csv) c->add_flag("--csv", csv, "CSV output")->excludes(j);
+  };
+
+  double stale_after = 60;
+  auto* list = app.add_subcommand("list", "campaigns and their runs by state");
+  add_db(list);
+  add_format(list);
+  list->add_option("--stale-after", stale_after, "seconds without heartbeat that make a running run stale")
+      ->capture_default_str();
+
+  std::int64_t run_id = 0;
+  auto* show = app.add_subcommand("show", "one run: parameters, outcomes, series, events, artifacts");
+  show->add_option("run_id", run_id, "run id")->required();
+  add_db(show);
+  add_format(show, false);
+
+  std::string campaign_name, table = "both";
+  auto* summ = app.add_subcommand("summary", "the run_summary and alpha_summary views");
+  summ->add_option("--campaign", campaign_name, "campaign name (default: all)");
+  summ->add_option("--table", table, "runs, alpha or both")->check(CLI::IsMember({"runs", "alpha", "both"}))->capture_default_str();
+  add_db(summ);
+  add_format(summ);
+
+  std::string sql;
+  std::vector<std::string> query_args;
+  auto* query = app.add_subcommand("query", "a read-only SQL statement");
+  query->add_option("sql", sql, "one read-only statement (SELECT, WITH, read-only PRAGMA)")->required();
+  query->add_option("--arg", query_args, "value bound to ?1, ?2, ... (number, null or text)");
+  add_db(query);
+  add_format(query);
+
+  std::string series_name;
+  bool events = false;
+  auto* exp = app.add_subcommand("export", "a run's series against the shear displacement, or its failure events");
+  exp->add_option("run_id", run_id, "run id")->required();
+  auto* series_opt = exp->add_option("--series", series_name, "series name (shear_stress, dilation, normal_stress, failures_*)");
+  exp->add_flag("--events", events, "the bond failure events instead")->excludes(series_opt);
+  add_db(exp);
+  add_format(exp);
+
+  std::string out_dir = "results/figures";
+  auto* plt = app.add_subcommand("plot", "the charts behind Figs 4 and 5, failures and CST ratio against alpha");
+  plt->add_option("--campaign", campaign_name, "campaign name (default: all)");
+  plt->add_option("--out", out_dir, "output directory")->capture_default_str();
+  add_db(plt);
+
+  std::string scale;
+  std::string campaign_file = kDefaultCampaignFile;
+  auto* flds = app.add_subcommand("fields", "the sweep dimensions with their values and allowed ranges");
+  flds->add_option("--campaign", campaign_file, "campaign file")->capture_default_str();
+  flds->add_option("--scale", scale, "scale (default: the campaign's)");
+
+  std::vector<std::string> argv_text = {"study"};
+  argv_text.insert(argv_text.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_text) argv.push_back(a.data());
+  try {
+    app.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e, out, err);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e, out, err);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e, out, err);
+    return 2;
+  }
+
+  try {
+    const Format format = format_of(csv, json);
+    if (*sweep) return do_sweep(sw, context, out, err);
+    if (*flds) {
+      const Campaign c = load_campaign(campaign_file);
+      const std::string s = scale.empty() ? c.default_scale : scale;
+      out << fields_table(scaled_scene(c, s), s);
+      return 0;
+    }
+    const store::ResultsDb db(db_path, store::Mode::read_only);
+    if (*list) out << list_campaigns(db, format, stale_after);
+    if (*show) out << show_run(db, run_id, format);
+    if (*summ) {
+      const SummaryTable t = table == "runs" ? SummaryTable::runs : table == "alpha" ? SummaryTable::alpha : SummaryTable::both;
+      out << summary(db, campaign_name.empty() ? std::nullopt : std::optional<std::string>(campaign_name), format, t);
+    }
+    if (*query) {
+      std::vector<nlohmann::json> params;
+      for (const auto& a : query_args) params.push_back(query_argument(a));
+      out << user_query(db, sql, format, params);
+    }
+    if (*exp) {
+      if (!events && series_name.empty()) throw InputError("study export needs --series NAME or --events");
+      const Format f = format == Format::text ? Format::csv : format;
+      out << (events ? export_events(db, run_id, f) : export_series(db, run_id, series_name, f));
+    }
+    if (*plt) {
+      PlotOptions o;
+      if (!campaign_name.empty()) o.campaign = campaign_name;
+      o.out_dir = out_dir;
+      const PlotOutput p = write_study_plots(db, o);
+      for (std::size_t g = 0; g < p.groups.size(); ++g)
+        if (!p.groups[g].label.empty())
+          out << "group " << g + 1 << ": " << p.groups[g].label << " (" << p.groups[g].runs << " runs)\n";
+      for (const auto& path : p.written) out << path << "\n";
+      if (p.field_pictures.empty()) {
+        out << "field pictures (Figs 6-9): none recorded (sweep with --fields)\n";
+      } else {
+        out << "field pictures (Figs 6-9), written by the engine:\n";
+        for (const auto& f : p.field_pictures) {
+          char buf[96];
+          std::snprintf(buf, sizeof buf, "  run %lld alpha=%g%% seed=%lld %s: ", static_cast<long long>(f.run_id),
+                        f.alpha, static_cast<long long>(f.seed), f.kind.c_str());
+          out << buf << f.path << (f.exists ? "" : " (missing)") << "\n";
+        }
+      }
+    }
+    return 0;
+  } catch (const InputError& e) {
+    err << "study: input error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    err << "study: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace dem::study

@@ -1,0 +1,27 @@
+#pragma once
+// The `study` command line as a function, so that tests drive it with a synthetic runner and
+// their own streams. Exit codes: 0 success; 1 a run failed or a command failed (database
+// error, no data); 2 bad input (unknown field, out-of-range value, bad option), with nothing
+// written to the database; 130 a sweep interrupted by SIGINT.
+#include <atomic>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "study/sweep.hpp"
+
+namespace dem::study {
+
+struct CliContext {
+  ShearBackend backend;              // backend.run empty: `study sweep` refuses (no runner in this build)
+  std::ostream* out = nullptr;       // stdout
+  std::ostream* err = nullptr;       // stderr: progress, notices, errors
+  const std::atomic<bool>* stop = nullptr;  // set by SIGINT
+  int cores = 0;                     // 0: all cores of the machine
+  std::string code_version = DEM_CODE_VERSION;
+};
+
+// args: the arguments after the program name, e.g. {"sweep", "alpha=0,5", "--db", "x.sqlite"}.
+int run_cli(const std::vector<std::string>& args, const CliContext& context);
+
+}  // namespace dem::study

@@ -1,0 +1,321 @@
+#include "study/plots.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "core/errors.hpp"
+#include "plot/chart.hpp"
+
+namespace dem::study {
+
+namespace {
+
+struct RunRow {
+  std::int64_t run_id = 0, seed = 0;
+  double alpha = 0;
+  std::map<std::string, double> values;  // run_summary columns
+};
+
+struct Group {
+  std::map<std::string, std::string> identity;  // flattened params without alpha and seed
+  std::vector<RunRow> runs;
+  std::string label;
+};
+
+double number(const nlohmann::json& v) {
+  if (v.is_number()) return v.get<double>();
+  return std::nan("");
+}
+
+// "spec.normal_stress" -> "300000"; nested objects flattened, alpha and seed left out.
+void flatten(const nlohmann::json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
+  for (const auto& [k, v] : j.items()) {
+    const std::string name = prefix.empty() ? k : prefix + "." + k;
+    if (name == "alpha_percent" || name == "seed" || name == "spec.alpha" || name == "micro.alpha") continue;
+    if (v.is_object())
+      flatten(v, name, out);
+    else
+      out[name] = v.dump();
+  }
+}
+
+std::string short_name(const std::string& name) {
+  const auto dot = name.rfind('.');
+  return dot == std::string::npos ? name : name.substr(dot + 1);
+}
+
+std::string number_text(double a) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", a);
+  return buf;
+}
+
+struct Stat {
+  double mean = 0, sd = 0;
+  std::size_t n = 0;
+};
+
+Stat stat(const std::vector<double>& v) {
+  Stat s;
+  double sum = 0;
+  for (double x : v)
+    if (std::isfinite(x)) {
+      sum += x;
+      ++s.n;
+    }
+  if (s.n == 0) return {std::nan(""), 0, 0};
+  s.mean = sum / static_cast<double>(s.n);
+  if (s.n > 1) {
+    double ss = 0;
+    for (double x : v)
+      if (std::isfinite(x)) ss += (x - s.mean) * (x - s.mean);
+    s.sd = std::sqrt(ss / static_cast<double>(s.n - 1));
+  }
+  return s;
+}
+
+// Mean and sd over seeds at each alpha of column `name` (scaled).
+plot::Series by_alpha(const Group& g, const std::string& name, const std::string& label, double scale,
+                      plot::Color color) {
+  std::map<double, std::vector<double>> values;
+  for (const auto& r : g.runs) {
+    auto it = r.values.find(name);
+    values[r.alpha].push_back(it == r.values.end() ? std::nan("") : it->second * scale);
+  }
+  plot::Series s;
+  s.label = label;
+  s.style = plot::Style::line_points;
+  s.color = color;
+  for (const auto& [alpha, v] : values) {
+    const Stat st = stat(v);
+    s.x.push_back(alpha);
+    s.y.push_back(st.mean);
+    s.y_error.push_back(st.sd);
+  }
+  return s;
+}
+
+std::string title_with(const std::string& title, const Group& g) {
+  return g.label.empty() ? title : title + " (" + g.label + ")";
+}
+
+const plot::Color kStress = plot::rgb(0x000000);
+const plot::Color kTensile = plot::rgb(0xE69F00);
+const plot::Color kCompressive = plot::rgb(0x009E73);
+const plot::Color kTst = plot::rgb(0xD55E00);  // red, as the paper's Fig. 9
+const plot::Color kCst = plot::rgb(0x0072B2);  // blue
+
+}  // namespace
+
+PlotOutput write_study_plots(const store::ResultsDb& db, const PlotOptions& options) {
+  const nlohmann::json campaign = options.campaign ? nlohmann::json(*options.campaign) : nlohmann::json(nullptr);
+  const auto q = db.query(
+      "SELECT s.run_id, s.campaign, s.alpha, s.seed, s.scale, s.crack_init_stress, s.peak_stress, s.residual_stress, "
+      "s.failures_total, s.failures_tensile, s.failures_compressive, s.failures_tst, s.failures_cst, s.cst_ratio, "
+      "r.params_json FROM run_summary s JOIN runs r ON r.run_id = s.run_id "
+      "WHERE (?1 IS NULL OR s.campaign = ?1) ORDER BY s.campaign, s.alpha, s.seed, s.run_id",
+      {campaign});
+  if (q.rows.empty())
+    throw std::runtime_error("no complete direct shear runs" +
+                             (options.campaign ? " in campaign '" + *options.campaign + "'" : std::string()) + " in " +
+                             db.path() + " (run `study sweep` first)");
+
+  // Group the runs by everything but alpha and seed.
+  std::map<std::string, Group> by_identity;
+  std::vector<std::string> order;
+  for (const auto& row : q.rows) {
+    RunRow r;
+    r.run_id = row[0].get<std::int64_t>();
+    r.alpha = number(row[2]);
+    r.seed = row[3].is_number() ? row[3].get<std::int64_t>() : 0;
+    for (std::size_t c = 5; c + 1 < q.columns.size(); ++c) r.values[q.columns[c]] = number(row[c]);
+    std::map<std::string, std::string> identity;
+    flatten(nlohmann::json::parse(row.back().get<std::string>()), "", identity);
+    identity["campaign"] = row[1].dump();
+    identity["scale"] = row[4].dump();
+    const nlohmann::json key = identity;
+    const std::string k = key.dump();
+    if (!by_identity.count(k)) order.push_back(k);
+    Group& g = by_identity[k];
+    g.identity = identity;
+    g.runs.push_back(r);
+  }
+  std::vector<Group> groups;
+  for (const auto& k : order) groups.push_back(by_identity[k]);
+  if (groups.size() > 1) {
+    std::set<std::string> differing;
+    for (const auto& [name, value] : groups[0].identity)
+      for (const auto& g : groups)
+        if (!g.identity.count(name) || g.identity.at(name) != value) differing.insert(name);
+    for (const auto& g : groups)
+      for (const auto& [name, value] : g.identity)
+        if (!groups[0].identity.count(name)) differing.insert(name);
+    for (auto& g : groups) {
+      std::string label;
+      for (const auto& name : differing) {
+        std::string v = "-";
+        if (g.identity.count(name)) {
+          const nlohmann::json value = nlohmann::json::parse(g.identity.at(name));
+          if (value.is_string()) v = value.get<std::string>();
+          else if (value.is_number()) v = number_text(value.get<double>());
+          else v = value.dump();
+        }
+        label += (label.empty() ? "" : ", ") + short_name(name) + "=" + v;
+      }
+      g.label = label;
+    }
+  }
+
+  namespace fs = std::filesystem;
+  fs::create_directories(options.out_dir);
+  PlotOutput out;
+  for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+    const Group& g = groups[gi];
+    out.groups.push_back({g.label, g.runs.size()});
+    const std::string suffix = groups.size() > 1 ? "_" + std::to_string(gi + 1) : "";
+    const auto path = [&](const std::string& stem) { return (fs::path(options.out_dir) / (stem + suffix + ".png")).string(); };
+
+    // Fig. 4: one panel per alpha, the run with the lowest seed.
+    std::map<double, const RunRow*> first;
+    for (const auto& r : g.runs)
+      if (!first.count(r.alpha) || r.seed < first[r.alpha]->seed) first[r.alpha] = &r;
+    std::vector<plot::Chart> panels;
+    char letter = 'a';
+    for (const auto& [alpha, r] : first) {
+      const auto s = db.query(
+          "SELECT name, x, y FROM series WHERE run_id = ?1 AND name IN ('shear_stress', 'failures_tensile', "
+          "'failures_compressive', 'failures_tst', 'failures_cst') ORDER BY name, idx",
+          {r->run_id});
+      std::map<std::string, plot::Series> series;
+      for (const auto& row : s.rows) {
+        plot::Series& ps = series[row[0].get<std::string>()];
+        ps.x.push_back(number(row[1]) * 1e3);
+        ps.y.push_back(number(row[2]));
+      }
+      plot::Chart c;
+      c.title = std::string("(") + letter++ + ") alpha = " + number_text(alpha) + " % (run " + std::to_string(r->run_id) +
+                ", seed " + std::to_string(r->seed) + ")";
+      c.x.label = "shear displacement (mm)";
+      c.y.label = "shear stress (MPa)";
+      c.y2.label = "cumulative bond failures";
+      c.x.min = 0;
+      c.y.min = 0;
+      c.y2.min = 0;
+      const std::pair<const char*, std::pair<const char*, plot::Color>> failures[] = {
+          {"failures_tst", {"TST", kTst}},
+          {"failures_cst", {"CST", kCst}},
+          {"failures_tensile", {"tensile", kTensile}},
+          {"failures_compressive", {"compressive", kCompressive}}};
+      if (series.count("shear_stress")) {
+        plot::Series st = series["shear_stress"];
+        for (double& y : st.y) y *= 1e-6;
+        st.label = "shear stress";
+        st.color = kStress;
+        st.width = 2.0;
+        c.series.push_back(st);
+      }
+      for (const auto& [name, look] : failures) {
+        if (!series.count(name)) continue;
+        plot::Series fs_ = series[name];
+        fs_.label = look.first;
+        fs_.color = look.second;
+        fs_.right_axis = true;
+        fs_.dashed = true;
+        c.series.push_back(fs_);
+      }
+      panels.push_back(c);
+    }
+    const std::string fig4 = path("fig4_shear_stress_failures");
+    if (panels.size() == 1) {
+      panels[0].title = title_with("Fig. 4: alpha = " + number_text(first.begin()->first) + " %", g) + ", run " +
+                        std::to_string(first.begin()->second->run_id) + ", seed " +
+                        std::to_string(first.begin()->second->seed);
+      plot::write_chart_png(panels[0], fig4);
+    } else {
+      plot::write_chart_grid_png(panels, 2,
+                                 title_with("Fig. 4: shear stress and bond failures against shear displacement", g),
+                                 fig4);
+    }
+    out.written.push_back(fig4);
+
+    // Against alpha: a margin so that the points at alpha = 0 are not on the frame.
+    double alpha_max = 0;
+    for (const auto& r : g.runs) alpha_max = std::max(alpha_max, r.alpha);
+    const double margin = std::max(0.5, 0.04 * alpha_max);
+    const auto alpha_axis = [&](plot::Chart& c) {
+      c.x.label = "alpha (%)";
+      c.x.min = -margin;
+      c.x.max = alpha_max + margin;
+    };
+
+    // Fig. 5: crack initiation and peak shear stress against alpha.
+    plot::Chart f5;
+    f5.title = title_with("Fig. 5: shear loading capacity against alpha (mean and sd over seeds)", g);
+    alpha_axis(f5);
+    f5.y.label = "shear stress (MPa)";
+    f5.y.min = 0;
+    f5.series.push_back(by_alpha(g, "peak_stress", "peak shear stress", 1e-6, plot::palette(0)));
+    f5.series.push_back(by_alpha(g, "crack_init_stress", "crack initiation stress", 1e-6, plot::palette(1)));
+    f5.series.push_back(by_alpha(g, "residual_stress", "residual shear stress", 1e-6, plot::palette(2)));
+    f5.series.back().dashed = true;
+    const std::string fig5 = path("fig5_strength_vs_alpha");
+    plot::write_chart_png(f5, fig5);
+    out.written.push_back(fig5);
+
+    // Failure counts by type against alpha.
+    plot::Chart fc;
+    fc.title = title_with("Bond failures by type at the end of the test against alpha", g);
+    alpha_axis(fc);
+    fc.y.label = "bond failures";
+    fc.y.min = 0;
+    fc.series.push_back(by_alpha(g, "failures_tst", "TST", 1, kTst));
+    fc.series.push_back(by_alpha(g, "failures_cst", "CST", 1, kCst));
+    fc.series.push_back(by_alpha(g, "failures_tensile", "tensile", 1, kTensile));
+    fc.series.push_back(by_alpha(g, "failures_compressive", "compressive", 1, kCompressive));
+    fc.series.push_back(by_alpha(g, "failures_total", "total", 1, kStress));
+    fc.series.back().dashed = true;
+    const std::string fcp = path("failures_vs_alpha");
+    plot::write_chart_png(fc, fcp);
+    out.written.push_back(fcp);
+
+    // CST ratio against alpha.
+    plot::Chart cr;
+    cr.title = title_with("CST share of the bond failures against alpha", g);
+    alpha_axis(cr);
+    cr.y.label = "CST / total failures";
+    cr.y.min = 0;
+    cr.series.push_back(by_alpha(g, "cst_ratio", "CST ratio", 1, kCst));
+    cr.legend = false;
+    const std::string crp = path("cst_ratio_vs_alpha");
+    plot::write_chart_png(cr, crp);
+    out.written.push_back(crp);
+  }
+
+  // The engine's field pictures (Figs. 6-9) of the same runs.
+  const auto a = db.query(
+      "SELECT a.run_id, r.alpha, r.seed, a.label, a.kind, a.path FROM artifacts a "
+      "JOIN runs r ON r.run_id = a.run_id JOIN campaigns c ON c.campaign_id = r.campaign_id "
+      "WHERE r.state = 'complete' AND r.scene = 'direct_shear' AND (?1 IS NULL OR c.name = ?1) "
+      "ORDER BY r.alpha, r.seed, a.run_id, a.label",
+      {campaign});
+  for (const auto& row : a.rows) {
+    FieldPicture f;
+    f.run_id = row[0].get<std::int64_t>();
+    f.alpha = number(row[1]);
+    f.seed = row[2].is_number() ? row[2].get<std::int64_t>() : 0;
+    f.label = row[3].get<std::string>();
+    f.kind = row[4].get<std::string>();
+    f.path = row[5].get<std::string>();
+    std::error_code ec;
+    f.exists = fs::exists(f.path, ec);
+    out.field_pictures.push_back(f);
+  }
+  return out;
+}
+
+}  // namespace dem::study

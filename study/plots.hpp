@@ -1,0 +1,45 @@
+#pragma once
+// The charts behind the paper's section 4, from the complete direct shear runs of the
+// database: Fig. 4 (shear stress and cumulative bond failures by type against the shear
+// displacement, one panel per alpha), Fig. 5 (crack initiation and peak shear stress against
+// alpha, seed spread as error bars), the failure counts by type and the CST ratio against alpha.
+// The field pictures of Figs. 6-9 are per-run artifacts written by the engine; they are listed.
+//
+// Runs that differ in anything but alpha and seed (normal stress, scale, another swept field,
+// another campaign) form separate groups: one set of files per group, suffixed _2, _3, ...
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "store/results_db.hpp"
+
+namespace dem::study {
+
+struct PlotOptions {
+  std::optional<std::string> campaign;  // campaign name; all campaigns if unset
+  std::string out_dir = "results/figures";
+};
+
+struct FieldPicture {
+  std::int64_t run_id = 0;
+  double alpha = 0;
+  std::int64_t seed = 0;
+  std::string label, kind, path;
+  bool exists = false;
+};
+
+struct PlotGroup {
+  std::string label;  // what sets the group apart, e.g. "normal_stress=300000"; empty if only one group
+  std::size_t runs = 0;
+};
+
+struct PlotOutput {
+  std::vector<std::string> written;  // PNG paths
+  std::vector<PlotGroup> groups;
+  std::vector<FieldPicture> field_pictures;
+};
+
+// Throws std::runtime_error when there is no complete direct shear run (in the campaign).
+PlotOutput write_study_plots(const store::ResultsDb& db, const PlotOptions& options);
+
+}  // namespace dem::study

@@ -1,0 +1,226 @@
+#include "study/queries.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "core/errors.hpp"
+
+namespace dem::study {
+
+namespace {
+
+std::string cell_text(const nlohmann::json& v) {
+  if (v.is_null()) return "-";
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_number_integer() || v.is_number_unsigned()) return v.dump();
+  if (v.is_number_float()) {
+    const double d = v.get<double>();
+    if (std::isnan(d)) return "nan";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g", d);
+    return buf;
+  }
+  return v.dump();
+}
+
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+void require_run(const store::ResultsDb& db, std::int64_t run_id) {
+  const auto q = db.query("SELECT COUNT(*) FROM runs WHERE run_id = ?1", {run_id});
+  if (q.rows.at(0).at(0).get<std::int64_t>() == 0)
+    throw InputError("run " + std::to_string(run_id) + " does not exist in " + db.path() +
+                     " (see `study summary` or `study query \"SELECT run_id, state FROM runs\"`)");
+}
+
+nlohmann::json row_object(const store::QueryResult& q, std::size_t row) {
+  nlohmann::json o = nlohmann::json::object();
+  for (std::size_t c = 0; c < q.columns.size(); ++c) o[q.columns[c]] = q.rows.at(row).at(c);
+  return o;
+}
+
+constexpr const char* kRunSummarySql =
+    "SELECT run_id, campaign, alpha, seed, normal_stress, scale, crack_init_stress, peak_stress, residual_stress, "
+    "failures_total, failures_cst, failures_tst, cst_ratio FROM run_summary "
+    "WHERE (?1 IS NULL OR campaign = ?1) ORDER BY campaign, normal_stress, scale, alpha, seed, run_id";
+
+constexpr const char* kAlphaSummarySql =
+    "SELECT campaign, alpha, normal_stress, scale, runs, crack_init_stress_mean, crack_init_stress_sd, "
+    "peak_stress_mean, peak_stress_sd, residual_stress_mean, residual_stress_sd, cst_ratio_mean, cst_ratio_sd "
+    "FROM alpha_summary WHERE (?1 IS NULL OR campaign = ?1) ORDER BY campaign, normal_stress, scale, alpha";
+
+}  // namespace
+
+std::string format_table(const store::QueryResult& result) {
+  const std::size_t n = result.columns.size();
+  std::vector<std::size_t> width(n, 0);
+  std::vector<bool> numeric(n, true);
+  std::vector<std::vector<std::string>> cells;
+  for (std::size_t c = 0; c < n; ++c) width[c] = result.columns[c].size();
+  for (const auto& row : result.rows) {
+    std::vector<std::string> line;
+    for (std::size_t c = 0; c < n; ++c) {
+      line.push_back(cell_text(row[c]));
+      width[c] = std::max(width[c], line.back().size());
+      if (row[c].is_string()) numeric[c] = false;
+    }
+    cells.push_back(std::move(line));
+  }
+  std::ostringstream out;
+  auto emit = [&](const std::vector<std::string>& line) {
+    for (std::size_t c = 0; c < n; ++c) {
+      const std::size_t pad = width[c] - line[c].size();
+      if (c) out << "  ";
+      if (numeric[c]) out << std::string(pad, ' ') << line[c];
+      else out << line[c] << (c + 1 < n ? std::string(pad, ' ') : "");
+    }
+    out << "\n";
+  };
+  emit(result.columns);
+  for (const auto& line : cells) emit(line);
+  if (result.rows.empty()) out << "(no rows)\n";
+  return out.str();
+}
+
+std::string format_result(const store::QueryResult& result, Format format) {
+  switch (format) {
+    case Format::csv: return store::format_csv(result);
+    case Format::json: return store::format_json(result);
+    case Format::text: break;
+  }
+  return format_table(result);
+}
+
+std::string list_campaigns(const store::ResultsDb& db, Format format, double stale_after_s) {
+  const auto q = db.query(
+      "SELECT c.campaign_id, c.kind, c.name, c.code_version, "
+      "strftime('%Y-%m-%d %H:%M', c.created_at, 'unixepoch') AS created, COUNT(r.run_id) AS runs, "
+      "COALESCE(SUM(r.state = 'queued'), 0) AS queued, "
+      "COALESCE(SUM(r.state = 'running' AND r.heartbeat_at >= ?1), 0) AS running, "
+      "COALESCE(SUM(r.state = 'running' AND (r.heartbeat_at IS NULL OR r.heartbeat_at < ?1)), 0) AS stale, "
+      "COALESCE(SUM(r.state = 'complete'), 0) AS complete, COALESCE(SUM(r.state = 'failed'), 0) AS failed "
+      "FROM campaigns c LEFT JOIN runs r ON r.campaign_id = c.campaign_id "
+      "GROUP BY c.campaign_id ORDER BY c.campaign_id",
+      {unix_now() - stale_after_s});
+  if (format != Format::text) return format_result(q, format);
+  std::string out = "database " + db.path() + "\n";
+  if (q.rows.empty()) return out + "no campaigns yet (run `study sweep`)\n";
+  return out + format_table(q);
+}
+
+std::string show_run(const store::ResultsDb& db, std::int64_t run_id, Format format) {
+  if (format == Format::csv) throw InputError("study show prints text or --json, not --csv");
+  require_run(db, run_id);
+  const auto run = db.query(
+      "SELECT r.run_id, r.run_key, r.state, r.attempt, r.campaign_id, c.name AS campaign, r.scene, r.alpha, r.seed, "
+      "r.normal_stress, r.scale, strftime('%Y-%m-%d %H:%M:%S', r.started_at, 'unixepoch') AS started, "
+      "strftime('%Y-%m-%d %H:%M:%S', r.finished_at, 'unixepoch') AS finished, r.wall_s, r.host, r.pid, r.threads, "
+      "r.particles, r.steps, r.error, r.params_json FROM runs r JOIN campaigns c ON c.campaign_id = r.campaign_id "
+      "WHERE r.run_id = ?1",
+      {run_id});
+  const auto outcomes = db.query("SELECT name, value FROM outcomes WHERE run_id = ?1 ORDER BY name", {run_id});
+  const auto series = db.query(
+      "SELECT name, COUNT(*) AS points, MIN(x) AS x_min, MAX(x) AS x_max, MIN(y) AS y_min, MAX(y) AS y_max "
+      "FROM series WHERE run_id = ?1 GROUP BY name ORDER BY name",
+      {run_id});
+  const auto events = db.query(
+      "SELECT COALESCE(type, '(none)') AS type, COUNT(*) AS events FROM events WHERE run_id = ?1 GROUP BY type "
+      "ORDER BY type",
+      {run_id});
+  const auto artifacts =
+      db.query("SELECT label, kind, path FROM artifacts WHERE run_id = ?1 ORDER BY label", {run_id});
+
+  nlohmann::json row = row_object(run, 0);
+  const nlohmann::json params = nlohmann::json::parse(row["params_json"].get<std::string>());
+  row.erase("params_json");
+
+  if (format == Format::json) {
+    nlohmann::json j;
+    j["run"] = row;
+    j["params"] = params;
+    j["outcomes"] = nlohmann::json::object();
+    for (const auto& r : outcomes.rows) j["outcomes"][r[0].get<std::string>()] = r[1];
+    j["series"] = nlohmann::json::object();
+    for (const auto& r : series.rows) j["series"][r[0].get<std::string>()] = r[1];
+    j["events"] = nlohmann::json::object();
+    for (const auto& r : events.rows) j["events"][r[0].get<std::string>()] = r[1];
+    j["artifacts"] = nlohmann::json::array();
+    for (std::size_t k = 0; k < artifacts.rows.size(); ++k) j["artifacts"].push_back(row_object(artifacts, k));
+    return j.dump(2) + "\n";
+  }
+
+  std::ostringstream out;
+  out << "run " << run_id << "\n";
+  std::size_t w = 0;
+  for (const auto& col : run.columns) w = std::max(w, col.size());
+  for (const auto& col : run.columns) {
+    if (col == "params_json") continue;
+    out << "  " << col << std::string(w - col.size() + 2, ' ') << cell_text(row[col]) << "\n";
+  }
+  out << "\nparams\n" << params.dump(2) << "\n";
+  out << "\noutcomes\n" << (outcomes.rows.empty() ? "(none)\n" : format_table(outcomes));
+  out << "\nseries (export with `study export " << run_id << " --series NAME --csv`)\n"
+      << (series.rows.empty() ? "(none)\n" : format_table(series));
+  out << "\nbond failure events\n" << (events.rows.empty() ? "(none)\n" : format_table(events));
+  out << "\nartifacts\n" << (artifacts.rows.empty() ? "(none)\n" : format_table(artifacts));
+  return out.str();
+}
+
+std::string summary(const store::ResultsDb& db, const std::optional<std::string>& campaign, Format format,
+                    SummaryTable table) {
+  const nlohmann::json name = campaign ? nlohmann::json(*campaign) : nlohmann::json(nullptr);
+  if (campaign) {
+    const auto q = db.query("SELECT COUNT(*) FROM campaigns WHERE name = ?1", {name});
+    if (q.rows.at(0).at(0).get<std::int64_t>() == 0)
+      throw InputError("campaign '" + *campaign + "' does not exist in " + db.path() + " (see `study list`)");
+  }
+  if (format == Format::csv && table == SummaryTable::both)
+    throw InputError("study summary --csv prints one table: add --table runs or --table alpha");
+  store::QueryResult runs, alpha;
+  if (table != SummaryTable::alpha) runs = db.query(kRunSummarySql, {name});
+  if (table != SummaryTable::runs) alpha = db.query(kAlphaSummarySql, {name});
+  if (format == Format::csv) return store::format_csv(table == SummaryTable::runs ? runs : alpha);
+  if (format == Format::json) {
+    if (table == SummaryTable::runs) return store::format_json(runs);
+    if (table == SummaryTable::alpha) return store::format_json(alpha);
+    return "{\"run_summary\":\n" + store::format_json(runs) + ",\n\"alpha_summary\":\n" + store::format_json(alpha) + "}\n";
+  }
+  std::string out;
+  if (table != SummaryTable::alpha) out += "run_summary (complete direct shear runs; stresses in Pa, alpha in %)\n" + format_table(runs);
+  if (table == SummaryTable::both) out += "\n";
+  if (table != SummaryTable::runs) out += "alpha_summary (mean and sample sd over seeds)\n" + format_table(alpha);
+  return out;
+}
+
+std::string user_query(const store::ResultsDb& db, const std::string& sql, Format format,
+                       const std::vector<nlohmann::json>& params) {
+  return format_result(db.query(sql, params), format);
+}
+
+std::string export_series(const store::ResultsDb& db, std::int64_t run_id, const std::string& name, Format format) {
+  require_run(db, run_id);
+  auto q = db.query("SELECT x, y FROM series WHERE run_id = ?1 AND name = ?2 ORDER BY idx", {run_id, name});
+  if (q.rows.empty()) {
+    const auto names = db.query("SELECT DISTINCT name FROM series WHERE run_id = ?1 ORDER BY name", {run_id});
+    std::string known;
+    for (const auto& r : names.rows) known += (known.empty() ? "" : ", ") + r[0].get<std::string>();
+    throw InputError("run " + std::to_string(run_id) + " has no series '" + name + "' (it has: " +
+                     (known.empty() ? std::string("none") : known) + ")");
+  }
+  q.columns = {"shear_displacement", name};
+  return format_result(q, format);
+}
+
+std::string export_events(const store::ResultsDb& db, std::int64_t run_id, Format format) {
+  require_run(db, run_id);
+  return format_result(db.query("SELECT idx, step, time, displacement, x, y, particle_i, particle_j, type, f, fn, fs, m "
+                                "FROM events WHERE run_id = ?1 ORDER BY idx",
+                                {run_id}),
+                       format);
+}
+
+}  // namespace dem::study

@@ -1,0 +1,467 @@
+#include "study/sweep.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <ostream>
+#include <set>
+#include <thread>
+
+namespace dem::study {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string duration_text(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const auto total = static_cast<long long>(std::llround(s));
+  char buf[64];
+  if (total >= 3600)
+    std::snprintf(buf, sizeof buf, "%lldh%02lldm", total / 3600, (total / 60) % 60);
+  else if (total >= 60)
+    std::snprintf(buf, sizeof buf, "%lldm%02llds", total / 60, total % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%llds", total);
+  return buf;
+}
+
+std::string failure_type(BondFailureType t) {
+  if (t == BondFailureType::none) return "";
+  return dem::to_string(t);
+}
+
+// Progress lines on stderr, shared by the workers.
+class Reporter {
+ public:
+  Reporter(std::ostream* out, std::size_t total, int workers, double interval_s)
+      : out_(out), total_(total), workers_(std::max(1, workers)), interval_s_(interval_s), not_started_(total) {}
+
+  void start(std::size_t index, const RunPlan& plan, std::int64_t run_id, int attempt, int threads) {
+    std::lock_guard lock(mutex_);
+    --not_started_;
+    Slot& s = slots_[index];
+    s.label = plan.label();
+    s.t0 = Clock::now();
+    s.last_print = s.t0;
+    s.max_displacement = plan.setup.lab.max_strain * plan.setup.spec.width;
+    line(index, "start " + s.label + " (run " + std::to_string(run_id) + ", attempt " + std::to_string(attempt) +
+                    ", " + std::to_string(threads) + (threads == 1 ? " thread)" : " threads)"));
+  }
+
+  void skip(std::size_t index, const RunPlan& plan, const std::string& why) {
+    std::lock_guard lock(mutex_);
+    --not_started_;
+    ++done_;
+    line(index, why + " " + plan.label());
+  }
+
+  void update(std::size_t index, const lab::ShearPoint& p) {
+    std::lock_guard lock(mutex_);
+    auto it = slots_.find(index);
+    if (it == slots_.end()) return;
+    Slot& s = it->second;
+    s.fraction = s.max_displacement > 0 ? std::clamp(p.displacement / s.max_displacement, 0.0, 1.0) : 0.0;
+    if (seconds_since(s.last_print) < interval_s_) return;
+    s.last_print = Clock::now();
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s u=%.3f mm tau=%.4g MPa failures=%lld | %zu/%zu done, ETA %s", s.label.c_str(),
+                  p.displacement * 1e3, p.shear_stress * 1e-6, static_cast<long long>(p.failures.total()), done_,
+                  total_, duration_text(eta()).c_str());
+    line(index, buf);
+  }
+
+  void finish(std::size_t index, const std::string& what, double wall_s, bool count_time) {
+    std::lock_guard lock(mutex_);
+    ++done_;
+    if (count_time) walls_.push_back(wall_s);
+    slots_.erase(index);
+    line(index, what + " in " + duration_text(wall_s) + " | " + std::to_string(done_) + "/" + std::to_string(total_) +
+                    " done, ETA " + duration_text(eta()));
+  }
+
+  void note(const std::string& text) {
+    std::lock_guard lock(mutex_);
+    if (out_) *out_ << "study: " << text << "\n" << std::flush;
+  }
+
+ private:
+  struct Slot {
+    std::string label;
+    Clock::time_point t0, last_print;
+    double max_displacement = 0, fraction = 0;
+  };
+
+  // Remaining work (runs not started plus the unfinished share of running ones) times the
+  // mean run time, spread over the workers.
+  double eta() const {
+    double mean = std::numeric_limits<double>::quiet_NaN();
+    if (!walls_.empty()) {
+      double sum = 0;
+      for (double w : walls_) sum += w;
+      mean = sum / static_cast<double>(walls_.size());
+    } else {
+      double sum = 0;
+      int n = 0;
+      for (const auto& [i, s] : slots_)
+        if (s.fraction > 0.02) {
+          sum += seconds_since(s.t0) / s.fraction;
+          ++n;
+        }
+      if (n > 0) mean = sum / n;
+    }
+    double remaining = static_cast<double>(not_started_);
+    for (const auto& [i, s] : slots_) remaining += 1.0 - s.fraction;
+    if (remaining <= 0) return 0;
+    return remaining * mean / workers_;
+  }
+
+  void line(std::size_t index, const std::string& text) {
+    if (!out_) return;
+    *out_ << "study: [" << index + 1 << "/" << total_ << "] " << text << "\n" << std::flush;
+  }
+
+  std::ostream* out_;
+  std::size_t total_;
+  int workers_;
+  double interval_s_;
+  std::mutex mutex_;
+  std::map<std::size_t, Slot> slots_;
+  std::vector<double> walls_;
+  std::size_t not_started_ = 0, done_ = 0;
+};
+
+// Refreshes the heartbeat of every running run of this process every period.
+class Heartbeat {
+ public:
+  Heartbeat(store::ResultsDb& db, double period_s, Reporter& reporter)
+      : db_(db), period_(std::max(0.01, period_s)), reporter_(reporter), thread_([this] { loop(); }) {}
+  ~Heartbeat() {
+    {
+      std::lock_guard lock(mutex_);
+      done_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  void add(std::int64_t id) {
+    std::lock_guard lock(mutex_);
+    active_.insert(id);
+  }
+  void remove(std::int64_t id) {
+    std::lock_guard lock(mutex_);
+    active_.erase(id);
+  }
+
+ private:
+  void loop() {
+    std::unique_lock lock(mutex_);
+    while (!done_) {
+      cv_.wait_for(lock, std::chrono::duration<double>(period_), [this] { return done_; });
+      if (done_) break;
+      const std::vector<std::int64_t> ids(active_.begin(), active_.end());
+      lock.unlock();
+      for (auto id : ids) {
+        try {
+          db_.heartbeat(id);
+        } catch (const std::exception& e) {
+          reporter_.note(std::string("warning: heartbeat of run ") + std::to_string(id) + " failed: " + e.what());
+        }
+      }
+      lock.lock();
+    }
+  }
+
+  store::ResultsDb& db_;
+  double period_;
+  Reporter& reporter_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::set<std::int64_t> active_;
+  bool done_ = false;
+  std::thread thread_;  // last: started once the rest is constructed
+};
+
+}  // namespace
+
+WorkerPlan plan_workers(std::size_t runs, int cores) {
+  cores = std::max(1, cores);
+  if (runs == 0) return {1, cores};
+  if (runs >= static_cast<std::size_t>(cores)) return {cores, 1};
+  const int workers = static_cast<int>(runs);
+  return {workers, cores / workers};
+}
+
+const char* to_string(RunOutcome o) {
+  switch (o) {
+    case RunOutcome::complete: return "complete";
+    case RunOutcome::already_complete: return "already_complete";
+    case RunOutcome::busy: return "busy";
+    case RunOutcome::failed: return "failed";
+    case RunOutcome::interrupted: return "interrupted";
+    case RunOutcome::not_started: return "not_started";
+  }
+  return "unknown";
+}
+
+std::size_t SweepReport::count(RunOutcome o) const {
+  return static_cast<std::size_t>(std::count_if(runs.begin(), runs.end(), [o](const RunStatus& s) { return s.outcome == o; }));
+}
+
+int SweepReport::exit_code() const {
+  if (interrupted) return 130;
+  return count(RunOutcome::failed) > 0 ? 1 : 0;
+}
+
+nlohmann::json SweepReport::to_json() const {
+  nlohmann::json j;
+  j["workers"] = workers.workers;
+  j["threads_per_run"] = workers.threads_per_run;
+  j["interrupted"] = interrupted;
+  nlohmann::json counts = nlohmann::json::object();
+  for (auto o : {RunOutcome::complete, RunOutcome::already_complete, RunOutcome::busy, RunOutcome::failed,
+                 RunOutcome::interrupted, RunOutcome::not_started})
+    counts[to_string(o)] = count(o);
+  j["counts"] = counts;
+  j["runs"] = nlohmann::json::array();
+  for (const auto& r : runs) {
+    nlohmann::json e = {{"index", r.index}, {"run_key", r.run_key}, {"label", r.label},
+                        {"outcome", to_string(r.outcome)}, {"attempt", r.attempt}, {"wall_s", r.wall_s}};
+    e["run_id"] = r.run_id > 0 ? nlohmann::json(r.run_id) : nlohmann::json(nullptr);
+    e["error"] = r.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.error);
+    j["runs"].push_back(e);
+  }
+  j["exit_code"] = exit_code();
+  return j;
+}
+
+store::RunResult to_run_result(const lab::DirectShearResult& r, int threads, double measured_wall_s) {
+  store::RunResult out;
+  out.wall_s = r.wall_s > 0 ? r.wall_s : measured_wall_s;
+  out.particles = r.particles;
+  out.steps = r.steps;
+  out.threads = threads;
+  const auto& f = r.final_failures;
+  out.outcomes = {{"crack_init_stress", r.crack_init_stress},
+                  {"peak_stress", r.peak_stress},
+                  {"peak_displacement", r.peak_displacement},
+                  {"residual_stress", r.residual_stress},
+                  {"failures_total", static_cast<double>(f.total())},
+                  {"failures_tensile", static_cast<double>(f.tensile)},
+                  {"failures_compressive", static_cast<double>(f.compressive)},
+                  {"failures_tst", static_cast<double>(f.tst)},
+                  {"failures_cst", static_cast<double>(f.cst)},
+                  {"cst_ratio", r.cst_ratio},
+                  {"axis_share", r.axis_share},
+                  {"axis_band", r.axis_band},
+                  {"wall_s", out.wall_s},
+                  {"particles", static_cast<double>(r.particles)},
+                  {"bonds", static_cast<double>(r.bonds)},
+                  {"steps", static_cast<double>(r.steps)}};
+
+  const std::size_t n = r.curve.size();
+  auto series = [&](const std::string& name, auto value) {
+    store::SeriesData s;
+    s.name = name;
+    s.x.reserve(n);
+    s.y.reserve(n);
+    for (const auto& p : r.curve) {
+      s.x.push_back(p.displacement);
+      s.y.push_back(static_cast<double>(value(p)));
+    }
+    out.series.push_back(std::move(s));
+  };
+  series("shear_stress", [](const lab::ShearPoint& p) { return p.shear_stress; });
+  series("normal_stress", [](const lab::ShearPoint& p) { return p.normal_stress; });
+  series("dilation", [](const lab::ShearPoint& p) { return p.dilation; });
+  series("failures_total", [](const lab::ShearPoint& p) { return p.failures.total(); });
+  series("failures_tensile", [](const lab::ShearPoint& p) { return p.failures.tensile; });
+  series("failures_compressive", [](const lab::ShearPoint& p) { return p.failures.compressive; });
+  series("failures_tst", [](const lab::ShearPoint& p) { return p.failures.tst; });
+  series("failures_cst", [](const lab::ShearPoint& p) { return p.failures.cst; });
+
+  const bool have_displacement = r.failure_displacement.size() == r.failures.size();
+  out.events.reserve(r.failures.size());
+  for (std::size_t k = 0; k < r.failures.size(); ++k) {
+    const BondFailure& b = r.failures[k];
+    store::EventRow e;
+    e.step = b.step;
+    e.time = b.time;
+    e.displacement = have_displacement ? r.failure_displacement[k] : std::numeric_limits<double>::quiet_NaN();
+    e.x = b.x;
+    e.y = b.y;
+    e.particle_i = b.id_i;
+    e.particle_j = b.id_j;
+    e.type = failure_type(b.type);
+    e.f = b.f;
+    e.fn = b.fn;
+    e.fs = b.fs;
+    e.m = b.m;
+    out.events.push_back(std::move(e));
+  }
+
+  std::set<std::string> labels;
+  for (const auto& path : r.artifacts) {
+    const std::filesystem::path p(path);
+    std::string label = p.filename().string();
+    if (label.empty()) label = path;
+    const std::string stem = label;
+    for (int k = 2; !labels.insert(label).second; ++k) label = stem + "#" + std::to_string(k);
+    std::string kind = p.extension().string();
+    if (!kind.empty() && kind[0] == '.') kind.erase(0, 1);
+    std::transform(kind.begin(), kind.end(), kind.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    out.artifacts.push_back({label, kind.empty() ? "file" : kind, path});
+  }
+  return out;
+}
+
+store::RunRequest run_request(const RunPlan& plan, std::int64_t campaign_id) {
+  store::RunRequest r;
+  r.campaign_id = campaign_id;
+  r.run_key = plan.run_key;
+  r.scene = plan.scene;
+  r.params = plan.params;
+  r.alpha = plan.alpha_percent;
+  r.normal_stress = plan.setup.spec.normal_stress;
+  r.seed = static_cast<std::int64_t>(plan.seed);
+  r.scale = plan.scale;
+  return r;
+}
+
+SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std::vector<RunPlan>& runs,
+                      const ShearRunner& runner, const SweepOptions& options) {
+  SweepReport report;
+  report.runs.resize(runs.size());
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    report.runs[k].index = k;
+    report.runs[k].run_key = runs[k].run_key;
+    report.runs[k].label = runs[k].label();
+  }
+
+  // Every run of the plan is in the database from the start (queued if new), so that `study
+  // list` shows what is left; threads follow from the runs still to do.
+  std::size_t todo = 0;
+  for (const auto& r : runs) {
+    const auto state = db.run_state(r.run_key);
+    if (!state) db.enqueue_run(run_request(r, campaign_id));
+    if (state != std::optional<std::string>("complete")) ++todo;
+  }
+  int cores = options.jobs > 0 ? options.jobs : options.cores;
+  if (cores <= 0) cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  report.workers = plan_workers(todo, cores);
+  const int threads = report.workers.threads_per_run;
+
+  Reporter reporter(options.progress, runs.size(), report.workers.workers, options.progress_interval_s);
+  Heartbeat heartbeat(db, options.heartbeat_s, reporter);
+  std::atomic<std::size_t> next{0};
+  const auto stopped = [&] { return options.stop && options.stop->load(); };
+
+  auto work = [&] {
+    for (;;) {
+      if (stopped()) return;
+      const std::size_t k = next.fetch_add(1);
+      if (k >= runs.size()) return;
+      RunStatus& status = report.runs[k];
+      RunPlan plan = runs[k];
+      plan.setup.lab.threads = threads;
+      plan.setup.lab.cache_dir = options.cache_dir;
+      plan.field_dir =
+          options.field_root.empty() ? "" : (std::filesystem::path(options.field_root) / plan.run_key).string();
+
+      store::Claim claim{};
+      try {
+        claim = db.claim_run(run_request(plan, campaign_id), options.stale_after_s);
+      } catch (const std::exception& e) {
+        status.outcome = RunOutcome::failed;
+        status.error = std::string("claiming the run failed: ") + e.what();
+        reporter.skip(k, plan, "cannot claim (" + status.error + ")");
+        continue;
+      }
+      status.run_id = claim.run_id;
+      status.attempt = claim.attempt;
+      if (claim.status == store::ClaimStatus::already_complete) {
+        status.outcome = RunOutcome::already_complete;
+        reporter.skip(k, plan, "already complete (run " + std::to_string(claim.run_id) + "):");
+        continue;
+      }
+      if (claim.status == store::ClaimStatus::busy) {
+        status.outcome = RunOutcome::busy;
+        reporter.skip(k, plan, "busy, held by another live worker (run " + std::to_string(claim.run_id) + "):");
+        continue;
+      }
+
+      heartbeat.add(claim.run_id);
+      reporter.start(k, plan, claim.run_id, claim.attempt, threads);
+      const auto t0 = Clock::now();
+      double last_u = 0;
+      const lab::ShearProgress progress = [&, k](const lab::ShearPoint& p) {
+        if (stopped()) throw SweepInterrupted();
+        last_u = p.displacement;
+        reporter.update(k, p);
+      };
+      std::string error;
+      RunOutcome outcome = RunOutcome::failed;
+      try {
+        if (!plan.field_dir.empty()) std::filesystem::create_directories(plan.field_dir);
+        const lab::DirectShearResult result = runner(plan, progress);
+        const double wall = seconds_since(t0);
+        const store::RunResult record = to_run_result(result, threads, wall);
+        try {
+          db.complete_run(claim.run_id, record);
+          outcome = RunOutcome::complete;
+          status.wall_s = record.wall_s;
+        } catch (const std::exception& e) {
+          error = std::string("recording the result failed: ") + e.what();
+        }
+      } catch (const SweepInterrupted&) {
+        outcome = RunOutcome::interrupted;
+        char buf[128];
+        std::snprintf(buf, sizeof buf, "interrupted (SIGINT) at a shear displacement of %.4g mm; the next sweep runs it again",
+                      last_u * 1e3);
+        error = buf;
+      } catch (const std::exception& e) {
+        error = e.what();
+        if (error.empty()) error = "run failed (exception without a message)";
+      } catch (...) {
+        error = "run failed with an unknown exception";
+      }
+      heartbeat.remove(claim.run_id);
+      if (outcome != RunOutcome::complete) {
+        try {
+          db.fail_run(claim.run_id, error);
+        } catch (const std::exception& e) {
+          error += std::string(" (and recording the failure failed: ") + e.what() + ")";
+        }
+      }
+      status.outcome = outcome;
+      status.error = error;
+      if (outcome != RunOutcome::complete) status.wall_s = seconds_since(t0);
+      const std::string what = outcome == RunOutcome::complete ? "complete " + status.label
+                               : outcome == RunOutcome::interrupted ? "interrupted " + status.label
+                                                                     : "FAILED " + status.label + ": " + error;
+      reporter.finish(k, what, status.wall_s, outcome == RunOutcome::complete);
+    }
+  };
+
+  if (report.workers.workers <= 1) {
+    work();
+  } else {
+    std::vector<std::thread> pool;
+    for (int w = 0; w < report.workers.workers; ++w) pool.emplace_back(work);
+    for (auto& t : pool) t.join();
+  }
+  report.interrupted = stopped() && std::any_of(report.runs.begin(), report.runs.end(), [](const RunStatus& s) {
+                         return s.outcome == RunOutcome::not_started || s.outcome == RunOutcome::interrupted;
+                       });
+  return report;
+}
+
+}  // namespace dem::study

@@ -1,0 +1,98 @@
+#pragma once
+// Running the runs of a sweep plan against the results database: claim each run (skip the
+// complete ones and those another live worker holds, requeue stale ones), run it with a
+// heartbeat, and record it complete (outcomes, series, events, artifacts in one transaction)
+// or failed (with the error). Runs go to worker threads; the runner itself is injected, so
+// tests use a synthetic curve and the `study` executable the engine's run_direct_shear.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "lab/direct_shear.hpp"
+#include "store/results_db.hpp"
+#include "study/campaign.hpp"
+
+namespace dem::study {
+
+// Runs one planned direct shear test: plan.micro, plan.setup.spec, plan.setup.lab (threads and
+// cache_dir already set by the sweep), plan.seed; writes field snapshots to plan.field_dir
+// (when not empty) and returns their paths in DirectShearResult::artifacts. Calls progress now and then
+// (the sweep uses it for the progress line and to stop an interrupted run: it may throw
+// SweepInterrupted). Throws on failure.
+using ShearRunner = std::function<lab::DirectShearResult(const RunPlan&, const lab::ShearProgress&)>;
+
+// The runner with its plan-time check (e.g. the engine's validate(spec), validate(lab)); the
+// check runs for every run before the database is opened.
+struct ShearBackend {
+  ShearRunner run;
+  PlanValidator validate;
+  std::string name;  // for messages, e.g. "dem::lab::run_direct_shear"
+};
+
+// Thrown from the progress callback once a stop was requested (SIGINT).
+struct SweepInterrupted : std::exception {
+  const char* what() const noexcept override { return "interrupted (SIGINT)"; }
+};
+
+struct SweepOptions {
+  int cores = 0;               // cores to use; 0: std::thread::hardware_concurrency()
+  int jobs = 0;                // --jobs: cores to use (overrides `cores` when > 0)
+  double stale_after_s = 60;   // a running run with an older heartbeat is taken over
+  double heartbeat_s = 5;      // heartbeat period of running runs
+  const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT): claim no further run, stop running ones
+  std::ostream* progress = nullptr;         // progress lines (stderr); nullptr: silent
+  double progress_interval_s = 2;           // at most one progress line per run this often
+  std::string field_root;      // non-empty: each run writes VTK/PNG fields to field_root/<run_key>
+  std::string cache_dir;       // sample cache ("" = none)
+};
+
+// How many runs go at once and how many threads each run gets: with at least as many runs as
+// cores, one single-threaded run per core; with fewer, one worker per run and cores / runs
+// threads inside each.
+struct WorkerPlan {
+  int workers = 1, threads_per_run = 1;
+};
+WorkerPlan plan_workers(std::size_t runs, int cores);
+
+enum class RunOutcome { complete, already_complete, busy, failed, interrupted, not_started };
+const char* to_string(RunOutcome o);
+
+struct RunStatus {
+  std::size_t index = 0;
+  std::string run_key, label;
+  std::int64_t run_id = 0;
+  int attempt = 0;
+  RunOutcome outcome = RunOutcome::not_started;
+  std::string error;
+  double wall_s = 0;
+};
+
+struct SweepReport {
+  std::vector<RunStatus> runs;  // in plan order
+  WorkerPlan workers;
+  bool interrupted = false;
+  std::size_t count(RunOutcome o) const;
+  // 0: every run complete (now or before) or held by another live worker; 1: some run failed;
+  // 130: interrupted.
+  int exit_code() const;
+  nlohmann::json to_json() const;
+};
+
+// The database record of a finished run: outcomes (crack_init_stress, peak_stress,
+// peak_displacement, residual_stress, failures_total/tensile/compressive/tst/cst, cst_ratio,
+// axis_share, axis_band, wall_s, particles, bonds, steps), series against the shear
+// displacement (shear_stress, normal_stress, dilation, failures_total/tensile/compressive/tst/cst),
+// one event per bond failure, and the artifacts (label = file name, kind = extension).
+store::RunResult to_run_result(const lab::DirectShearResult& r, int threads, double measured_wall_s);
+
+// The request claim_run receives for a plan.
+store::RunRequest run_request(const RunPlan& plan, std::int64_t campaign_id);
+
+// Enqueues the plan's new runs first (state queued), then claims and runs them.
+SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std::vector<RunPlan>& runs,
+                      const ShearRunner& runner, const SweepOptions& options = {});
+
+}  // namespace dem::study

@@ -1,0 +1,69 @@
+#pragma once
+// Shared helpers of the calibration tests: a temporary directory, the shipped spec, and fake
+// models that count their calls or fail on demand.
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include <unistd.h>
+
+#include "calibrate/fake_model.hpp"
+#include "calibrate/spec.hpp"
+
+namespace calibrate_test {
+
+class TempDir {
+ public:
+  TempDir() {
+    static std::atomic<int> counter{0};
+    const auto ticks = std::chrono::steady_clock::now().time_since_epoch().count();
+    path_ = std::filesystem::temp_directory_path() /
+            ("dem_calibrate_test_" + std::to_string(getpid()) + "_" + std::to_string(counter++) + "_" +
+             std::to_string(ticks));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+inline std::string shipped_spec_path() { return std::string(DEM_SOURCE_DIR) + "/campaigns/targets.json"; }
+inline dem::calibrate::CalibrationSpec shipped_spec() { return dem::calibrate::load_spec(shipped_spec_path()); }
+
+// The fake model, counting its calls; `fail` (if set) decides when a call throws.
+struct CountingModel {
+  std::shared_ptr<std::atomic<int>> calls = std::make_shared<std::atomic<int>>(0);
+  std::function<bool(dem::calibrate::LabTest, const dem::lab::MicroParams&, std::uint64_t)> fail;
+  std::string message = "specimen collapsed";
+
+  dem::calibrate::MacroModel model() const {
+    dem::calibrate::MacroModel fake = dem::calibrate::fake_macro_model();
+    auto inner = fake.run;
+    auto counter = calls;
+    auto should_fail = fail;
+    auto text = message;
+    fake.run = [inner, counter, should_fail, text](dem::calibrate::LabTest t, const dem::lab::MicroParams& p,
+                                                    std::uint64_t seed) {
+      counter->fetch_add(1);
+      if (should_fail && should_fail(t, p, seed)) throw std::runtime_error(text);
+      return inner(t, p, seed);
+    };
+    return fake;
+  }
+  int count() const { return calls->load(); }
+};
+
+}  // namespace calibrate_test

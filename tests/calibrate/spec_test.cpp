@@ -1,0 +1,190 @@
+// The calibration spec (campaigns/targets.json): the shipped file, the defaults, and strict
+// rejection of every malformed field with a message that names its JSON path.
+#include <fstream>
+
+#include <catch2/catch.hpp>
+
+#include "calibrate/spec.hpp"
+#include "calibrate_test_support.hpp"
+#include "core/errors.hpp"
+
+using Catch::Matchers::Contains;
+using dem::InputError;
+using namespace dem::calibrate;
+using nlohmann::json;
+
+namespace {
+
+json minimal() {
+  return json::parse(R"({
+    "targets": {"E": {"value": 0.28e9}, "nu": {"value": 0.3}, "ucs": {"value": 2.16e6}, "tensile": {"value": 0.33e6}},
+    "free": {"kn": {"min": 6e7, "max": 1.5e9}, "friction": {"min": 0.5, "max": 1.5}}
+  })");
+}
+
+std::string error_of(const json& j) {
+  try {
+    parse_spec(j);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+}  // namespace
+
+TEST_CASE("the shipped campaigns/targets.json holds the Table 2 targets and five log-scaled free parameters",
+          "[calibrate][spec]") {
+  const CalibrationSpec s = calibrate_test::shipped_spec();
+  CHECK(s.targets[0].value == 0.28e9);
+  CHECK(s.targets[1].value == 0.30);
+  CHECK(s.targets[2].value == 2.16e6);
+  CHECK(s.targets[3].value == 0.33e6);
+  for (const Target& t : s.targets) {
+    CHECK(t.tolerance == 0.02);
+    CHECK(t.weight == 1.0);
+  }
+  REQUIRE(s.free.size() == 5);
+  // coordinate order is the canonical micro_param_names() order
+  CHECK(s.free[0].name == "kn");
+  CHECK(s.free[1].name == "ks");
+  CHECK(s.free[2].name == "bond_modulus");
+  CHECK(s.free[3].name == "bond_compressive_strength");
+  CHECK(s.free[4].name == "bond_tensile_strength");
+  for (const auto& f : s.free) {
+    CHECK(f.scale == Scale::log);
+    CHECK(f.min < f.start);
+    CHECK(f.start < f.max);
+  }
+  CHECK(s.free[0].start == 3.0e8);  // Table 1
+  CHECK(s.seeds == std::vector<std::uint64_t>{1, 2, 3});
+  CHECK(s.algorithm.name == Algorithm::bobyqa);
+  CHECK(s.algorithm.initial_step == 0.15);
+  CHECK(s.scaling.rounds == 2);
+  CHECK(s.base.contact.particle.mu == 1.0);
+  CHECK(s.ucs.width == 0.05);
+  CHECK(s.ucs.height == 0.10);
+  CHECK(s.brazilian.diameter == 0.05);
+}
+
+TEST_CASE("a minimal spec gets the documented defaults", "[calibrate][spec]") {
+  const CalibrationSpec s = parse_spec(minimal());
+  CHECK(s.name == "calibration");
+  CHECK(s.targets[2].tolerance == 0.02);
+  CHECK(s.targets[2].weight == 1.0);
+  REQUIRE(s.free.size() == 2);
+  CHECK(s.free[0].name == "kn");
+  CHECK(s.free[0].scale == Scale::log);       // stiffness: log by default
+  CHECK(s.free[1].name == "friction");
+  CHECK(s.free[1].scale == Scale::linear);    // coefficient: linear by default
+  CHECK(s.free[0].start == 3.0e8);            // Table 1
+  CHECK(s.free[1].start == 1.0);
+  CHECK(s.seeds.size() == 3);
+  CHECK(s.algorithm.name == Algorithm::bobyqa);
+  CHECK(s.algorithm.initial_step == 0.15);
+  CHECK(s.budget.max_evaluations == 60);
+  REQUIRE(s.scaling.groups.size() == 1);      // only kn of the default groups is free
+  CHECK(s.scaling.groups[0].property == Property::E);
+  CHECK(s.scaling.groups[0].parameters == std::vector<std::string>{"kn"});
+}
+
+TEST_CASE("to_json writes every field and parses back to the same spec", "[calibrate][spec]") {
+  const CalibrationSpec s = calibrate_test::shipped_spec();
+  const json j = to_json(s);
+  CHECK(to_json(parse_spec(j)) == j);
+  CHECK(j.at("lab").contains("cache_dir"));
+  CHECK_FALSE(identity_json(s).contains("budget"));  // the budget does not identify a calibration
+  CHECK_FALSE(identity_json(s).at("lab").contains("cache_dir"));
+}
+
+TEST_CASE("fixed overrides change the base parameters and a seed count expands to 1..K", "[calibrate][spec]") {
+  json j = minimal();
+  j["fixed"] = {{"spreading_ratio", 0.2}};
+  j["seeds"] = 2;
+  const CalibrationSpec s = parse_spec(j);
+  CHECK(s.base.contact.bond.spreading_ratio == 0.2);
+  CHECK(s.seeds == std::vector<std::uint64_t>{1, 2});
+}
+
+TEST_CASE("each malformed field is rejected with its JSON path and what is allowed", "[calibrate][spec]") {
+  struct Case {
+    const char* what;
+    std::function<void(json&)> edit;
+    std::vector<std::string> expected;
+  };
+  const std::vector<Case> cases = {
+      {"unknown top-level field (typo)", [](json& j) { j["algoritm"] = json::object(); },
+       {"algoritm: unknown field", "allowed here", "algorithm"}},
+      {"unknown field inside a target", [](json& j) { j["targets"]["E"]["tolerence"] = 0.05; },
+       {"targets.E.tolerence: unknown field", "tolerance"}},
+      {"missing target", [](json& j) { j["targets"].erase("tensile"); }, {"targets.tensile", "missing"}},
+      {"target value not a number", [](json& j) { j["targets"]["ucs"]["value"] = "2 MPa"; },
+       {"targets.ucs.value", "expected a number"}},
+      {"tolerance out of range", [](json& j) { j["targets"]["nu"]["tolerance"] = 1.5; },
+       {"targets.nu.tolerance", "(0, 1]", "1.5"}},
+      {"non-positive weight", [](json& j) { j["targets"]["E"]["weight"] = 0; }, {"targets.E.weight", "(0, 1e6]"}},
+      {"inverted bounds", [](json& j) { j["free"]["kn"] = {{"min", 2e9}, {"max", 1e8}}; },
+       {"free.kn", "min (2e+09) must be below max (1e+08)"}},
+      {"non-positive bound on a log scale", [](json& j) { j["free"]["friction"] = {{"min", 0}, {"max", 1}, {"scale", "log"}}; },
+       {"free.friction.min", "positive for scale \"log\""}},
+      {"unknown scale", [](json& j) { j["free"]["kn"]["scale"] = "logarithmic"; },
+       {"free.kn.scale", "linear, log"}},
+      {"unknown parameter name", [](json& j) { j["free"]["kk"] = {{"min", 1}, {"max", 2}}; },
+       {"free.kk: unknown micro-parameter", "bond_modulus"}},
+      {"missing bound", [](json& j) { j["free"]["kn"].erase("max"); }, {"free.kn.max", "missing"}},
+      {"start outside the bounds", [](json& j) { j["free"]["kn"]["start"] = 2e9; },
+       {"free.kn.start", "[6e+07, 1.5e+09]"}},
+      {"Table 1 start outside the bounds", [](json& j) { j["free"]["kn"] = {{"min", 1e9}, {"max", 2e9}}; },
+       {"free.kn.start", "give a start"}},
+      {"bound the model refuses", [](json& j) { j["free"]["friction"] = {{"min", -1}, {"max", 1}}; },
+       {"free.friction.min", "outside what the model accepts"}},
+      {"free and fixed at once", [](json& j) { j["fixed"] = {{"kn", 3e8}}; }, {"free.kn", "also in \"fixed\""}},
+      {"unknown fixed parameter", [](json& j) { j["fixed"] = {{"frction", 0.5}}; },
+       {"fixed.frction: unknown micro-parameter"}},
+      {"unknown algorithm", [](json& j) { j["algorithm"] = {{"name", "LN_BOBYQ"}}; },
+       {"algorithm.name", "unknown algorithm 'LN_BOBYQ'", "LN_BOBYQA, LN_SBPLX, LN_COBYLA, LN_NELDERMEAD, global"}},
+      {"global as the local method", [](json& j) { j["algorithm"] = {{"name", "global"}, {"local", "global"}}; },
+       {"algorithm.local", "must be a local method"}},
+      {"initial step out of range", [](json& j) { j["algorithm"] = {{"initial_step", 0}}; },
+       {"algorithm.initial_step", "(0, 1]"}},
+      {"duplicate seed", [](json& j) { j["seeds"] = {1, 1}; }, {"seeds[1]", "listed twice"}},
+      {"negative seed", [](json& j) { j["seeds"] = {1, -2}; }, {"seeds[1]", "non-negative integer"}},
+      {"lab setting out of range", [](json& j) { j["lab"] = {{"damping", 1.5}}; }, {"lab.damping", "[0, 1)"}},
+      {"unknown lab setting", [](json& j) { j["lab"] = {{"dampnig", 0.5}}; }, {"lab.dampnig: unknown field"}},
+      {"sample too small", [](json& j) { j["samples"] = {{"ucs", {{"width", 0.001}}}}; },
+       {"samples.ucs.width", "10 mean diameters"}},
+      {"scaling group with a parameter that is not free",
+       [](json& j) { j["scaling_start"] = {{"groups", {{"E", {"bond_modulus"}}}}}; },
+       {"scaling_start.groups.E[0]", "'bond_modulus' is not a free parameter", "kn, friction"}},
+      {"scaling rounds out of range", [](json& j) { j["scaling_start"] = {{"rounds", 9}}; },
+       {"scaling_start.rounds", "[0, 5]"}},
+      {"zero evaluation budget", [](json& j) { j["budget"] = {{"max_evaluations", 0}}; },
+       {"budget.max_evaluations", "[1, 100000]"}},
+      {"fractional evaluation budget", [](json& j) { j["budget"] = {{"max_evaluations", 2.5}}; },
+       {"budget.max_evaluations", "expected an integer"}},
+  };
+  for (const Case& c : cases) {
+    INFO(c.what);
+    json j = minimal();
+    c.edit(j);
+    const std::string message = error_of(j);
+    for (const auto& part : c.expected) CHECK_THAT(message, Contains(part));
+  }
+}
+
+TEST_CASE("load_spec names the file for unreadable or malformed JSON", "[calibrate][spec]") {
+  calibrate_test::TempDir dir;
+  const std::string path = dir.file("bad.json");
+  std::ofstream(path) << "{ \"targets\": ";
+  CHECK_THROWS_WITH(load_spec(path), Contains(path) && Contains("not valid JSON"));
+  CHECK_THROWS_WITH(load_spec(dir.file("missing.json")), Contains("missing.json") && Contains("cannot be read"));
+  std::ofstream(dir.file("typo.json")) << R"({"targets": {}, "fre": {}})";
+  CHECK_THROWS_WITH(load_spec(dir.file("typo.json")), Contains("typo.json: fre: unknown field"));
+}
+
+TEST_CASE("algorithm and property names round-trip", "[calibrate][spec]") {
+  for (Algorithm a : {Algorithm::bobyqa, Algorithm::sbplx, Algorithm::cobyla, Algorithm::neldermead, Algorithm::global})
+    CHECK(algorithm_from_name(name(a), "x") == a);
+  for (Property p : kProperties) CHECK(property_from_name(name(p), "x") == p);
+  CHECK_THROWS_WITH(algorithm_from_name("bobyqa", "--algorithm"), Contains("--algorithm") && Contains("LN_BOBYQA"));
+}
