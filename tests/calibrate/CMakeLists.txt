@@ -11,3 +11,8 @@ dem_add_test_suite(calibrate_unit_tests LABEL unit
 # The command-line tests run the real executable (with --model fake).
 add_dependencies(calibrate_unit_tests calibrate)
 target_compile_definitions(calibrate_unit_tests PRIVATE DEM_CALIBRATE_EXE="$<TARGET_FILE:calibrate>")
+
+# A real calibration on tiny DEM samples (the engine's lab tests in the loop).
+dem_add_test_suite(calibrate_integration_tests LABEL integration
+  SOURCES recover_known_parameters_test.cpp ${PROJECT_SOURCE_DIR}/calibrate/real_model.cpp
+  LIBS dem_calibrate dem_store)

@@ -1,0 +1,62 @@
+// A real calibration on tiny samples: targets produced by the DEM lab itself at known
+// micro-parameters are recovered by the optimiser from Table 1, within the tolerances.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "calibrate/calibration.hpp"
+#include "calibrate/real_model.hpp"
+#include "calibrate/spec.hpp"
+#include "calibrate_test_support.hpp"
+
+using namespace dem;
+using namespace dem::calibrate;
+
+TEST_CASE("a calibration of kn and the bond tensile strength recovers the parameters that made its targets") {
+  calibrate_test::TempDir dir;
+  lab::UcsSpec ucs;
+  ucs.width = 0.015;
+  ucs.height = 0.03;
+  lab::BrazilianSpec brazilian;
+  brazilian.diameter = 0.015;
+  lab::LabSettings settings;
+  settings.loading_speed = 0.1;
+  settings.threads = 1;
+  settings.cache_dir = dir.file("samples");
+  const MacroModel model = real_macro_model(ucs, brazilian, settings);
+
+  // The truth: kn and sigma_t away from Table 1.
+  lab::MicroParams truth;
+  truth.contact.particle.kn = 2.0e8;
+  truth.contact.bond.tensile_strength = 11.0e6;
+  const TestOutcome u = model.run(LabTest::uniaxial, truth, 1);
+  const TestOutcome b = model.run(LabTest::brazilian, truth, 1);
+
+  nlohmann::json j = {
+      {"name", "recover-kn-sigma-t"},
+      {"targets",
+       {{"E", {{"value", u.values.at("E")}, {"tolerance", 0.02}}},
+        {"nu", {{"value", u.values.at("nu")}, {"tolerance", 0.02}}},
+        {"ucs", {{"value", u.values.at("ucs")}, {"tolerance", 0.03}}},
+        {"tensile", {{"value", b.values.at("tensile")}, {"tolerance", 0.03}}}}},
+      {"free",
+       {{"kn", {{"min", 1.0e8}, {"max", 6.0e8}, {"scale", "log"}}},
+        {"bond_tensile_strength", {{"min", 4.0e6}, {"max", 4.0e7}, {"scale", "log"}}}}},
+      {"samples", {{"ucs", {{"width", ucs.width}, {"height", ucs.height}}}, {"brazilian", {{"diameter", brazilian.diameter}}}}},
+      {"seeds", {1}},
+      {"lab", {{"loading_speed", settings.loading_speed}, {"cache_dir", settings.cache_dir}}},
+      {"budget", {{"max_evaluations", 30}}}};
+  const CalibrationSpec spec = parse_spec(j);
+  store::ResultsDb db(dir.file("dem.sqlite"));
+  CalibrationOptions options;
+  options.db = &db;
+  options.threads = 2;
+  const CalibrationResult r = run_calibration(spec, model, options);
+
+  REQUIRE(r.best);
+  INFO("result " << r.result << " after " << r.history.size() << " evaluations");
+  CHECK(r.targets_met);
+  const lab::MicroParams& found = r.history[static_cast<std::size_t>(*r.best)].params;
+  CHECK(found.contact.particle.kn == Approx(2.0e8).epsilon(0.08));
+  CHECK(found.contact.bond.tensile_strength == Approx(11.0e6).epsilon(0.08));
+}
