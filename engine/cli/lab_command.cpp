@@ -21,6 +21,7 @@ struct LabOptions {
   std::vector<std::uint64_t> seeds{1, 2, 3, 4, 5};
   std::vector<std::string> sets;
   std::string parameters;
+  nlohmann::json parameters_object;  // inline parameters of a scene file
   double width = 0.05, height = 0.10, diameter = 0.05, d_mean = 1e-3;
   lab::LabSettings settings;
   std::string snapshots;
@@ -29,6 +30,7 @@ struct LabOptions {
 
 lab::MicroParams load_parameters(const LabOptions& o) {
   lab::MicroParams p;
+  if (!o.parameters_object.is_null()) p = lab::micro_params_from_json(o.parameters_object, "scene.parameters");
   if (!o.parameters.empty()) {
     std::ifstream in(o.parameters);
     if (!in) throw InputError("--parameters: cannot open '" + o.parameters + "'");
@@ -137,7 +139,116 @@ int run(const LabOptions& o) {
   return 0;
 }
 
+double number_at(const nlohmann::json& j, const std::string& path) {
+  if (!j.is_number()) throw InputError(path + ": expected a number");
+  return j.get<double>();
+}
+
+// The sample and lab fields a scene file (or --set sample.X / lab.X) may give.
+void set_scene_field(LabOptions& o, const std::string& group, const std::string& key, double v) {
+  const std::string path = group + "." + key;
+  if (group == "sample") {
+    if (key == "width") o.width = v;
+    else if (key == "height") o.height = v;
+    else if (key == "diameter") o.diameter = v;
+    else if (key == "d_mean") o.d_mean = v;
+    else throw InputError(path + ": unknown sample field (allowed: width, height, diameter, d_mean)");
+  } else if (group == "lab") {
+    if (key == "loading_speed") o.settings.loading_speed = v;
+    else if (key == "dt_factor") o.settings.dt_factor = v;
+    else if (key == "local_damping") o.settings.local_damping = v;
+    else if (key == "stop_fraction") o.settings.stop_fraction = v;
+    else if (key == "bond_gap") o.settings.bond_gap = v;
+    else if (key == "max_strain") o.settings.max_strain = v;
+    else if (key == "record_every") o.settings.record_every = static_cast<int>(v);
+    else if (key == "threads") o.settings.threads = static_cast<int>(v);
+    else
+      throw InputError(path + ": unknown lab field (allowed: loading_speed, dt_factor, local_damping, stop_fraction, "
+                       "bond_gap, max_strain, record_every, threads)");
+  } else {
+    throw InputError("'" + path + "': unknown group (allowed: sample, lab, or a micro-parameter name)");
+  }
+}
+
+// A scene file: {"test": "ucs"|"brazilian", "seeds": [...], "parameters": FILE or {...},
+// "sample": {...}, "lab": {...}, "snapshots": DIR}; unknown keys are errors.
+void read_scene_file(const std::string& path, LabOptions& o) {
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot open scene file '" + path + "'");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    throw InputError(path + ": not JSON (" + e.what() + ")");
+  }
+  if (!j.is_object()) throw InputError(path + ": expected a JSON object");
+  for (const auto& [key, value] : j.items()) {
+    const std::string where = path + ": " + key;
+    if (key == "test") {
+      o.test = value.is_string() ? value.get<std::string>() : "";
+      if (o.test != "ucs" && o.test != "brazilian") throw InputError(where + ": allowed \"ucs\" or \"brazilian\"");
+    } else if (key == "seeds") {
+      o.seeds.clear();
+      if (!value.is_array() || value.empty()) throw InputError(where + ": expected a non-empty array of seeds");
+      for (const auto& s : value) {
+        if (!s.is_number_unsigned()) throw InputError(where + ": seeds are non-negative integers");
+        o.seeds.push_back(s.get<std::uint64_t>());
+      }
+    } else if (key == "parameters") {
+      if (value.is_string()) o.parameters = value.get<std::string>();
+      else o.parameters_object = value;
+    } else if (key == "sample" || key == "lab") {
+      if (!value.is_object()) throw InputError(where + ": expected an object");
+      for (const auto& [k, v] : value.items()) set_scene_field(o, key, k, number_at(v, path + ": " + key + "." + k));
+    } else if (key == "snapshots") {
+      if (!value.is_string()) throw InputError(where + ": expected a folder name");
+      o.snapshots = value.get<std::string>();
+    } else if (key != "description") {
+      throw InputError(where + ": unknown field (allowed: test, description, seeds, parameters, sample, lab, snapshots)");
+    }
+  }
+  if (o.test.empty()) throw InputError(path + ": test: missing (\"ucs\" or \"brazilian\")");
+}
+
+// --set name=value: sample.X and lab.X go to the scene, other names are micro-parameters.
+void apply_scene_sets(LabOptions& o) {
+  std::vector<std::string> micro;
+  for (const std::string& s : o.sets) {
+    const auto eq = s.find('='), dot = s.find('.');
+    if (eq != std::string::npos && dot != std::string::npos && dot < eq) {
+      double v = 0;
+      try {
+        v = std::stod(s.substr(eq + 1));
+      } catch (const std::exception&) {
+        throw InputError("--set " + s.substr(0, eq) + ": '" + s.substr(eq + 1) + "' is not a number");
+      }
+      set_scene_field(o, s.substr(0, dot), s.substr(dot + 1, eq - dot - 1), v);
+    } else {
+      micro.push_back(s);
+    }
+  }
+  o.sets = micro;
+}
+
 }  // namespace
+
+std::function<int()> add_run_command(CLI::App& app) {
+  auto o = std::make_shared<LabOptions>();
+  auto file = std::make_shared<std::string>();
+  auto* run_cmd = app.add_subcommand("run", "run a lab scene file (campaigns/scenes/ucs.json, brazilian.json)");
+  run_cmd->add_option("scene", *file, "scene JSON file")->required()->check(CLI::ExistingFile);
+  run_cmd->add_option("--set", o->sets, "override: a micro-parameter (kn=2e8), sample.X or lab.X (repeatable)");
+  run_cmd->add_flag("--json", o->json, "print one JSON object");
+  return [o, file, run_cmd]() {
+    if (!*run_cmd) return -1;
+    const std::vector<std::string> sets = o->sets;
+    o->settings.cache_dir = "results/samples";
+    read_scene_file(*file, *o);
+    o->sets = sets;
+    apply_scene_sets(*o);
+    return run(*o);
+  };
+}
 
 std::function<int()> add_lab_command(CLI::App& app) {
   auto o = std::make_shared<LabOptions>();
