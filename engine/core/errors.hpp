@@ -19,4 +19,11 @@ class SimulationError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A number as it appears in messages (6 significant digits by default).
+std::string format_number(double v, int precision = 6);
+
+// Throws InputError "<what> '<field>' = <value>: allowed <allowed>" unless ok.
+void require_field(bool ok, const std::string& what, const std::string& field, double value,
+                   const std::string& allowed);
+
 }  // namespace dem

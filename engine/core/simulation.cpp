@@ -13,12 +13,7 @@
 namespace dem {
 
 namespace {
-std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
+std::string fmt(double v) { return format_number(v); }
 
 void validate(const SimulationSettings& s) {
   if (!(s.dt > 0)) throw InputError("time step 'dt' = " + fmt(s.dt) + " s: allowed > 0");

@@ -12,15 +12,8 @@
 namespace dem::lab {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
-
 void require(bool ok, const std::string& field, double v, const std::string& allowed) {
-  if (!ok) throw InputError("direct shear '" + field + "' = " + num(v) + ": allowed " + allowed);
+  require_field(ok, "direct shear", field, v, allowed);
 }
 
 // The walls of the split shear box (docs/study.md has the picture): #1 top (servo on the

@@ -12,15 +12,8 @@
 namespace dem::lab {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
-
 void require(bool ok, const std::string& field, double v, const std::string& allowed) {
-  if (!ok) throw InputError("lab setting '" + field + "' = " + num(v) + ": allowed " + allowed);
+  require_field(ok, "lab setting", field, v, allowed);
 }
 
 SampleSpec sample_spec(double width, double height, const SizeDistribution& sizes, double e, const MicroParams& p,
@@ -55,7 +48,7 @@ CurvePoint crossing(const std::vector<CurvePoint>& c, double level) {
     }
     prev = pt;
   }
-  throw SimulationError("the stress-strain curve never reaches " + num(level) + " Pa");
+  throw SimulationError("the stress-strain curve never reaches " + format_number(level) + " Pa");
 }
 
 // Lateral strain as the slope of the best-fit linear x-displacement field u_x(x) over all

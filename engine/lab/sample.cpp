@@ -17,15 +17,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
 void require(bool ok, const std::string& field, double value, const std::string& allowed) {
-  if (!ok) throw InputError("sample '" + field + "' = " + num(value) + ": allowed " + allowed);
+  require_field(ok, "sample", field, value, allowed);
 }
 
 // Disks pack looser against a flat wall: a band about half a diameter wide along the walls

@@ -14,30 +14,12 @@
 
 #include "calibrate/fake_model.hpp"
 #include "calibrate/spec.hpp"
+#include "support/temp_dir.hpp"
 
 namespace calibrate_test {
 
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const auto ticks = std::chrono::steady_clock::now().time_since_epoch().count();
-    path_ = std::filesystem::temp_directory_path() /
-            ("dem_calibrate_test_" + std::to_string(getpid()) + "_" + std::to_string(counter++) + "_" +
-             std::to_string(ticks));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
+struct TempDir : dem::testing::TempDir {
+  TempDir() : dem::testing::TempDir("dem_calibrate_test") {}
 };
 
 inline std::string shipped_spec_path() { return std::string(DEM_SOURCE_DIR) + "/campaigns/targets.json"; }

@@ -10,6 +10,7 @@
 
 #include "core/simulation.hpp"
 #include "io/particle_file.hpp"
+#include "support/temp_dir.hpp"
 
 namespace fields_test {
 
@@ -17,29 +18,8 @@ using namespace dem;
 
 constexpr double kKn = 3.0e8;  // particle normal stiffness (Table 1)
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() / ("dem_fields_test_" + std::to_string(rd()) + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  const std::filesystem::path& path() const { return path_; }
-  std::vector<std::string> names() const {
-    std::vector<std::string> out;
-    for (const auto& e : std::filesystem::directory_iterator(path_)) out.push_back(e.path().filename().string());
-    return out;
-  }
-
- private:
-  std::filesystem::path path_;
+struct TempDir : dem::testing::TempDir {
+  TempDir() : dem::testing::TempDir("dem_fields_test") {}
 };
 
 inline RockContactLaw rock_law(bool bonds, double mu = 0.5, double beta = 0.0) {

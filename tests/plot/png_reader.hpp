@@ -10,26 +10,12 @@
 #include <vector>
 
 #include "plot/color.hpp"
+#include "support/temp_dir.hpp"
 
 namespace plot_test {
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() / ("dem_plot_test_" + std::to_string(rd()) + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
+struct TempDir : dem::testing::TempDir {
+  TempDir() : dem::testing::TempDir("dem_plot_test") {}
 };
 
 struct Rgb {

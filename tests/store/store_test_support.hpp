@@ -11,30 +11,13 @@
 
 #include "store/results_db.hpp"
 #include "store/sqlite_handle.hpp"
+#include "support/temp_dir.hpp"
 
 namespace store_test {
 
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const auto ticks = std::chrono::steady_clock::now().time_since_epoch().count();
-    path_ = std::filesystem::temp_directory_path() / ("dem_store_test_" + std::to_string(getpid()) + "_" +
-                                                      std::to_string(counter++) + "_" + std::to_string(ticks));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  const std::filesystem::path& path() const { return path_; }
-  std::string file(const std::string& name = "results.db") const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
+struct TempDir : dem::testing::TempDir {
+  TempDir() : dem::testing::TempDir("dem_store_test") {}
+  std::string file(const std::string& name = "results.db") const { return dem::testing::TempDir::file(name); }
 };
 
 // Runs SQL on the file directly (another "process" with no rules), e.g. to age a heartbeat.

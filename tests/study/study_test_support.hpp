@@ -26,29 +26,12 @@
 #include "store/results_db.hpp"
 #include "study/cli.hpp"
 #include "study/sweep.hpp"
+#include "support/temp_dir.hpp"
 
 namespace study_test {
 
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const auto ticks = std::chrono::steady_clock::now().time_since_epoch().count();
-    path_ = std::filesystem::temp_directory_path() /
-            ("dem_study_test_" + std::to_string(getpid()) + "_" + std::to_string(counter++) + "_" + std::to_string(ticks));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
+struct TempDir : dem::testing::TempDir {
+  TempDir() : dem::testing::TempDir("dem_study_test") {}
 };
 
 inline std::string write_file(const std::string& path, const std::string& text) {
