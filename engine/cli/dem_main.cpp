@@ -9,6 +9,7 @@
 
 #include "bench/scene_a.hpp"
 #include "cli/lab_command.hpp"
+#include "cli/converge_command.hpp"
 #include "core/errors.hpp"
 
 int main(int argc, char** argv) {
@@ -28,10 +29,14 @@ int main(int argc, char** argv) {
   bench->add_flag("--json", json, "print one JSON object");
 
   const auto lab = dem::cli::add_lab_command(app);
+  const auto run = dem::cli::add_run_command(app);
+  const auto converge = dem::cli::add_converge_command(app);
 
   CLI11_PARSE(app, argc, argv);
   try {
     if (const int rc = lab(); rc >= 0) return rc;
+    if (const int rc = run(); rc >= 0) return rc;
+    if (const int rc = converge(); rc >= 0) return rc;
     if (*bench) {
       if (threads > 0) omp_set_num_threads(threads);
       const dem::BenchResult r = dem::run_bench(scene, steps, warmup, bonded);

@@ -235,12 +235,24 @@ void apply_scene_sets(LabOptions& o) {
 std::function<int()> add_run_command(CLI::App& app) {
   auto o = std::make_shared<LabOptions>();
   auto file = std::make_shared<std::string>();
-  auto* run_cmd = app.add_subcommand("run", "run a lab scene file (campaigns/scenes/ucs.json, brazilian.json)");
+  auto* run_cmd = app.add_subcommand("run", "run a scene file: a lab scene (campaigns/scenes/ucs.json) or an engine scene (docs/scene-file.md)");
   run_cmd->add_option("scene", *file, "scene JSON file")->required()->check(CLI::ExistingFile);
   run_cmd->add_option("--set", o->sets, "override: a micro-parameter (kn=2e8), sample.X or lab.X (repeatable)");
   run_cmd->add_flag("--json", o->json, "print one JSON object");
+  // Engine scenes (a "particles" key, docs/scene-file.md) are run by the dem_scene library.
+  int run_engine_scene_file(const std::string& path, const std::vector<std::string>& sets, bool json);
   return [o, file, run_cmd]() {
     if (!*run_cmd) return -1;
+    {
+      std::ifstream in(*file);
+      nlohmann::json j;
+      try {
+        in >> j;
+      } catch (const std::exception&) {
+        j = nullptr;  // read_scene_file reports it
+      }
+      if (j.is_object() && j.contains("particles")) return run_engine_scene_file(*file, o->sets, o->json);
+    }
     const std::vector<std::string> sets = o->sets;
     o->settings.cache_dir = "results/samples";
     read_scene_file(*file, *o);

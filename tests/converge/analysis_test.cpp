@@ -1,0 +1,188 @@
+// Convergence analysis on synthetic runs: seed means and scatter, errors against the
+// reference, the Pareto front, and the choice of the cheapest setting within a tolerance.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "converge/convergence.hpp"
+#include "core/errors.hpp"
+
+using namespace dem::converge;
+
+namespace {
+
+RunRecord run(Knob k, double value, std::uint64_t seed, std::map<std::string, double> outcomes, double particle_steps,
+              double wall_s = 1.0) {
+  RunRecord r;
+  r.campaign_id = 7;
+  r.knob = k;
+  r.value = value;
+  r.seed = seed;
+  r.outcomes = std::move(outcomes);
+  r.particle_steps = particle_steps;
+  r.wall_s = wall_s;
+  return r;
+}
+
+// Brazilian loading-rate study: tensile means 1.01, 1.06, 1.32 MPa at 0.025, 0.1, 0.4 m/s;
+// cost proportional to 1/speed.
+std::vector<RunRecord> rate_runs() {
+  std::vector<RunRecord> rs;
+  const std::vector<std::pair<double, std::pair<double, double>>> data = {
+      {0.4, {1.30e6, 1.34e6}}, {0.1, {1.05e6, 1.07e6}}, {0.025, {1.00e6, 1.02e6}}};
+  for (const auto& [v, t] : data) {
+    rs.push_back(run(Knob::loading_rate, v, 1, {{"tensile", t.first}}, 1e6 / v, 0.1 / v));
+    rs.push_back(run(Knob::loading_rate, v, 2, {{"tensile", t.second}}, 1e6 / v, 0.1 / v));
+  }
+  return rs;
+}
+
+// Synthetic knob with the given (value, error-producing mean, particle-steps); one seed each.
+KnobSummary knob_of(Knob k, const std::vector<std::tuple<double, double, double>>& pts, std::optional<double> ref = {}) {
+  std::vector<RunRecord> rs;
+  for (const auto& [v, mean, cost] : pts) rs.push_back(run(k, v, 1, {{"tensile", mean}}, cost, cost / 1e6));
+  return summarize(Scene::brazilian, k, rs, ref);
+}
+
+}  // namespace
+
+TEST_CASE("seed mean, sample scatter and relative error against the slowest rate") {
+  const KnobSummary s = summarize(Scene::brazilian, Knob::loading_rate, rate_runs());
+  REQUIRE(s.settings.size() == 3);
+  CHECK(s.reference_value == 0.025);
+  CHECK(s.settings[0].value == 0.025);  // ascending
+  CHECK(s.settings[0].reference);
+  CHECK(s.settings[0].error == 0.0);
+  const Setting& mid = s.settings[1];
+  CHECK(mid.value == 0.1);
+  CHECK(mid.seeds == 2);
+  CHECK(mid.mean.at("tensile") == Approx(1.06e6));
+  CHECK(mid.scatter.at("tensile") == Approx(std::sqrt(2.0) * 0.01e6));  // sd of {1.05, 1.07}
+  CHECK(mid.error == Approx(0.05 / 1.01));
+  CHECK(mid.rel_scatter.at("tensile") == Approx(std::sqrt(2.0) * 0.01 / 1.01));
+  // Paired by seed: both seeds are 0.05 MPa above their reference run, so the error has no scatter...
+  CHECK(mid.error_scatter == Approx(0.0).margin(1e-12));
+  // ...while at 0.4 m/s they are 0.30 and 0.32 above: sd 0.01414 / 1.01.
+  CHECK(s.settings[2].error == Approx(0.31 / 1.01));
+  CHECK(s.settings[2].error_scatter == Approx(std::sqrt(2.0) * 0.01 / 1.01));
+  CHECK(mid.particle_steps == Approx(1e7));
+  CHECK(mid.wall_s == Approx(1.0));
+}
+
+TEST_CASE("a given reference replaces the default one; a reference without runs is refused") {
+  const KnobSummary s = summarize(Scene::brazilian, Knob::loading_rate, rate_runs(), 0.1);
+  CHECK(s.reference_value == 0.1);
+  CHECK(s.settings[0].error == Approx(0.05 / 1.06));
+  CHECK_THROWS_AS(summarize(Scene::brazilian, Knob::loading_rate, rate_runs(), 0.3), dem::InputError);
+  CHECK_THROWS_WITH(summarize(Scene::brazilian, Knob::loading_rate, rate_runs(), 0.3), Catch::Contains("no runs"));
+}
+
+TEST_CASE("default references: smallest time step, lowest damping, finest resolution") {
+  std::vector<RunRecord> dt = {run(Knob::dt_factor, 0.5, 1, {}, 1), run(Knob::dt_factor, 0.1, 1, {}, 1),
+                               run(Knob::dt_factor, 0.2, 1, {}, 1)};
+  CHECK(default_reference(Knob::dt_factor, dt) == 0.1);
+  std::vector<RunRecord> damp = {run(Knob::damping, 0.9, 1, {}, 1), run(Knob::damping, 0.5, 1, {}, 1)};
+  CHECK(default_reference(Knob::damping, damp) == 0.5);
+  // Particles across: 40 is the finest (smallest d_mean outcome)...
+  std::vector<RunRecord> res = {run(Knob::resolution, 10, 1, {{"d_mean", 2.5e-3}}, 1),
+                                run(Knob::resolution, 40, 1, {{"d_mean", 0.625e-3}}, 1),
+                                run(Knob::resolution, 20, 1, {{"d_mean", 1.25e-3}}, 1)};
+  CHECK(default_reference(Knob::resolution, res) == 40);
+  // ...and without d_mean outcomes, values < 1 are diameters (smallest finest).
+  std::vector<RunRecord> dm = {run(Knob::resolution, 0.002, 1, {}, 1), run(Knob::resolution, 0.0007, 1, {}, 1)};
+  CHECK(default_reference(Knob::resolution, dm) == 0.0007);
+}
+
+TEST_CASE("UCS error is the largest over E, nu and UCS, and names that outcome") {
+  std::vector<RunRecord> rs = {
+      run(Knob::dt_factor, 0.1, 1, {{"E", 4.0e8}, {"nu", 0.20}, {"ucs", 2.0e6}}, 10),
+      run(Knob::dt_factor, 0.4, 1, {{"E", 4.1e8}, {"nu", 0.23}, {"ucs", 2.02e6}}, 2.5),
+  };
+  const KnobSummary s = summarize(Scene::ucs, Knob::dt_factor, rs);
+  const Setting& st = s.settings[1];
+  CHECK(st.rel_error.at("E") == Approx(0.025));
+  CHECK(st.rel_error.at("ucs") == Approx(0.01));
+  CHECK(st.rel_error.at("nu") == Approx(0.15));
+  CHECK(st.error == Approx(0.15));
+  CHECK(st.worst == "nu");
+  // A run without an outcome of interest is refused, naming it.
+  rs.push_back(run(Knob::dt_factor, 0.2, 1, {{"E", 4e8}, {"ucs", 2e6}}, 5));
+  CHECK_THROWS_WITH(summarize(Scene::ucs, Knob::dt_factor, rs), Catch::Contains("'nu'"));
+}
+
+TEST_CASE("Pareto front: non-dominated points by ascending cost, ties kept") {
+  const std::vector<CostError> pts = {{1, 0.5}, {2, 0.2}, {3, 0.3}, {4, 0.1}, {2, 0.2}, {0.5, 0.9}, {4, 0.15}};
+  const std::vector<std::size_t> f = pareto_front(pts);
+  REQUIRE(f.size() == 5);
+  CHECK(f[0] == 5);  // cheapest, whatever its error
+  CHECK(f[1] == 0);
+  CHECK(f[2] == 1);  // the two equal points
+  CHECK(f[3] == 4);
+  CHECK(f[4] == 3);  // (3, 0.3) is beaten by (2, 0.2); (4, 0.15) by (4, 0.1)
+  CHECK(pareto_front({}).empty());
+}
+
+TEST_CASE("choose: the cheapest loading rate inside the tolerance, not one beyond a failing slower rate") {
+  // errors vs the reference 0.0125: 0.025 1%, 0.05 1.5%, 0.1 5%, 0.2 1% (a lucky fast one).
+  const double ref = 1.0e6;
+  const KnobSummary s = knob_of(Knob::loading_rate, {{0.0125, ref, 80e6},
+                                                     {0.025, ref * 1.01, 40e6},
+                                                     {0.05, ref * 0.985, 20e6},
+                                                     {0.1, ref * 1.05, 10e6},
+                                                     {0.2, ref * 1.01, 5e6}});
+  const Choice c = choose(s, 0.02);
+  CHECK(c.value == 0.05);
+  CHECK(c.error == Approx(0.015));
+  CHECK(c.cost_ratio == Approx(4.0));
+  CHECK(c.time_ratio == Approx(4.0));
+  CHECK_THAT(c.why, Catch::Contains("0.1 is outside"));
+  CHECK_THAT(c.why, Catch::Contains("not 0.2"));
+  CHECK(choose(s, 0.10).value == 0.2);      // everything inside: the fastest
+  CHECK(choose(s, 0.001).value == 0.0125);  // nothing inside: the reference itself
+  CHECK_THAT(choose(s, 0.001).why, Catch::Contains("reference itself"));
+  CHECK_THROWS_AS(choose(s, 0.0), dem::InputError);
+}
+
+TEST_CASE("choose: damping is judged between the candidate and the reference, cheapest wins") {
+  const double ref = 2.0e6;
+  const KnobSummary s = knob_of(Knob::damping, {{0.5, ref, 10e6}, {0.7, ref * 1.01, 9.8e6}, {0.9, ref * 1.04, 9.5e6}});
+  CHECK(s.reference_value == 0.5);
+  CHECK(choose(s, 0.02).value == 0.7);
+  CHECK(choose(s, 0.05).value == 0.9);
+  // Against the middle value as reference both neighbours are inside 3%: 0.9 is cheaper.
+  const KnobSummary m = knob_of(Knob::damping, {{0.5, ref, 10e6}, {0.7, ref * 1.01, 9.8e6}, {0.9, ref * 1.04, 9.5e6}}, 0.7);
+  CHECK(choose(m, 0.03).value == 0.9);
+}
+
+TEST_CASE("chosen settings: per-knob choices, lab defaults for knobs without data, JSON fields") {
+  const double ref = 1.0e6;
+  std::vector<KnobSummary> ks;
+  ks.push_back(knob_of(Knob::loading_rate, {{0.025, ref, 40e6}, {0.05, ref * 1.01, 20e6}, {0.1, ref * 1.03, 10e6}}));
+  ks.push_back(knob_of(Knob::dt_factor, {{0.1, ref, 40e6}, {0.2, ref * 1.002, 20e6}, {0.5, ref * 1.015, 8e6}}));
+  const ChosenSettings c = choose_settings(Scene::brazilian, ks, 0.02, 0.025);
+  CHECK(c.loading_speed == 0.05);
+  CHECK(c.dt_factor == 0.5);
+  // The time-step cap: 0.5 is inside but above a cap of 0.3, so 0.2 is taken.
+  const ChosenSettings capped = choose_settings(Scene::brazilian, ks, 0.02, 0.025, 0.3);
+  CHECK(capped.dt_factor == 0.2);
+  CHECK_THAT(capped.why, Catch::Contains("stability cap"));
+  CHECK(c.local_damping == 0.7);  // LabSettings default: no damping data
+  CHECK(c.d_mean == 1e-3);
+  CHECK(c.particles_across == Approx(25));
+  CHECK_THAT(c.why, Catch::Contains("damping: no convergence data"));
+  CHECK_THAT(c.why, Catch::Contains("add up to at most about 2.50%"));
+  const nlohmann::json j = to_json(c);
+  for (const char* key : {"loading_speed", "dt_factor", "d_mean", "local_damping", "why", "tolerance", "knobs"})
+    CHECK(j.contains(key));
+  CHECK(j["knobs"]["loading_rate"]["cost_ratio"].get<double>() == Approx(2.0));
+  CHECK(j["knobs"]["dt_factor"]["error"].get<double>() == Approx(0.015));
+}
+
+TEST_CASE("scene and knob names parse and print; unknown ones are refused") {
+  CHECK(parse_scene("shear") == Scene::shear);
+  CHECK(db_scene(Scene::ucs) == "uniaxial");
+  CHECK(db_scene(Scene::shear) == "direct_shear");
+  for (Knob k : all_knobs()) CHECK(parse_knob(to_string(k)) == k);
+  CHECK_THROWS_WITH(parse_knob("speed"), Catch::Contains("loading_rate"));
+  CHECK_THROWS_AS(parse_scene("triaxial"), dem::InputError);
+}

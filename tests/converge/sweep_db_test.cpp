@@ -1,0 +1,222 @@
+// A convergence study through the results database with a fake lab runner: runs recorded with
+// their outcomes, resumed (complete runs skipped), failures recorded and retried, the
+// quasi-static warning recorded, read back, summarised, chosen and charted.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "converge/chart.hpp"
+#include "converge/sweep.hpp"
+#include "core/errors.hpp"
+
+using namespace dem::converge;
+namespace fs = std::filesystem;
+
+namespace {
+
+class TempDir {
+ public:
+  TempDir() {
+    static std::atomic<int> counter{0};
+    path_ = fs::temp_directory_path() / ("dem_converge_test_" + std::to_string(getpid()) + "_" +
+                                         std::to_string(counter++) + "_" +
+                                         std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+// Tensile strength that grows with the loading speed, plus a little per seed; cost ~ 1/speed.
+struct FakeRunner {
+  int calls = 0;
+  double peak_scale = 1.0;
+  RunOutput operator()(const RunConfig& c) {
+    ++calls;
+    RunOutput o;
+    const double t = 1e6 * (1.0 + c.spec.settings.loading_speed) + 1e3 * static_cast<double>(c.seed);
+    o.outcomes = {{"tensile", t}, {"peak_stress", t * peak_scale}};
+    o.particles = 100;
+    o.steps = static_cast<std::int64_t>(1000 / c.spec.settings.loading_speed);
+    o.wall_s = 0.01 / c.spec.settings.loading_speed;
+    o.series.push_back({"stress_strain", {{0.0, 0.0}, {0.01, t}}});
+    return o;
+  }
+};
+
+SweepRequest brazilian_rates(std::vector<double> values) {
+  SweepRequest r;
+  r.base = default_base(Scene::brazilian);
+  r.knob = Knob::loading_rate;
+  r.values = std::move(values);
+  r.seeds = {1, 2};
+  return r;
+}
+
+std::int64_t count(const dem::store::ResultsDb& db, const std::string& sql) {
+  return db.query(sql).rows.at(0).at(0).get<std::int64_t>();
+}
+
+}  // namespace
+
+TEST_CASE("a convergence sweep is recorded, resumed, extended and read back") {
+  TempDir dir;
+  dem::store::ResultsDb db(dir.file("conv.sqlite"));
+  FakeRunner fake;
+  auto runner = [&fake](const RunConfig& c) { return fake(c); };
+
+  std::ostringstream log;
+  const SweepReport first = run_sweep(db, brazilian_rates({0.1, 0.2, 0.4}), runner, &log, "test-version");
+  CHECK(first.ran == 6);
+  CHECK(fake.calls == 6);
+  CHECK(first.warnings.empty());
+  CHECK(count(db, "SELECT COUNT(*) FROM campaigns WHERE kind = 'convergence' AND name = 'converge brazilian "
+                  "loading_rate'") == 1);
+  CHECK(count(db, "SELECT COUNT(*) FROM runs WHERE state = 'complete' AND scene = 'brazilian'") == 6);
+  CHECK(count(db, "SELECT COUNT(*) FROM series WHERE name = 'stress_strain'") == 12);
+  CHECK_THAT(log.str(), Catch::Contains("loading_rate = 0.4 seed 2"));
+
+  // Resumed: nothing runs again.
+  const SweepReport again = run_sweep(db, brazilian_rates({0.1, 0.2, 0.4}), runner, nullptr, "test-version");
+  CHECK(again.ran == 0);
+  CHECK(again.skipped == 6);
+  CHECK(fake.calls == 6);
+  CHECK(again.campaign_id == first.campaign_id);
+
+  // Extended: one more value, same campaign; a new code version would be new runs.
+  const SweepReport more = run_sweep(db, brazilian_rates({0.05, 0.1}), runner, nullptr, "test-version");
+  CHECK(more.ran == 2);
+  CHECK(more.skipped == 2);
+  CHECK(more.campaign_id == first.campaign_id);
+
+  const std::vector<RunRecord> runs = load_runs(db, Scene::brazilian);
+  REQUIRE(runs.size() == 8);
+  for (const RunRecord& r : runs) {
+    CHECK(r.knob == Knob::loading_rate);
+    CHECK(r.outcomes.at("tensile") == Approx(1e6 * (1 + r.value) + 1e3 * static_cast<double>(r.seed)));
+    CHECK(r.particle_steps == Approx(100.0 * std::floor(1000 / r.value)));
+    CHECK(r.wall_s == Approx(0.01 / r.value));
+    CHECK(r.outcomes.at("strain_rate") == Approx(r.value / 0.025));
+    // I computed here, independently of the library: rate * d * sqrt(rho / peak).
+    const double I = r.value / 0.025 * 1e-3 * std::sqrt(2700.0 / r.outcomes.at("tensile"));
+    CHECK(r.outcomes.at("inertial_number") == Approx(I));
+    CHECK(r.outcomes.at("quasi_static") == 1.0);
+  }
+  CHECK(load_runs(db, Scene::ucs).empty());
+  CHECK(load_runs(db, Scene::brazilian, Knob::dt_factor).empty());
+
+  const std::vector<KnobSummary> all = summarize_scene(db, Scene::brazilian);
+  REQUIRE(all.size() == 1);
+  const KnobSummary& s = all[0];
+  CHECK(s.reference_value == 0.05);
+  REQUIRE(s.settings.size() == 4);
+  CHECK(s.settings[3].value == 0.4);
+  CHECK(s.settings[3].error == Approx(0.35e6 / (1.05e6 + 1.5e3)));
+
+  // choose from the database: errors 4.8%, 14%, 33% -> nothing cheaper within 2%; 5% -> 0.1.
+  const ChosenSettings c2 = choose_settings(Scene::brazilian, latest_per_knob(all), 0.02, 0.025);
+  CHECK(c2.loading_speed == 0.05);
+  const ChosenSettings c5 = choose_settings(Scene::brazilian, latest_per_knob(all), 0.05, 0.025);
+  CHECK(c5.loading_speed == 0.1);
+  CHECK(c5.choices.at(0).cost_ratio == Approx(2.0));
+
+  // Charts: both PNGs written.
+  const auto paths = write_convergence_charts(all, 0.02, "test", dir.file("charts/conv"));
+  REQUIRE(paths.size() == 2);
+  for (const auto& p : paths) CHECK(fs::file_size(p) > 1000);
+}
+
+TEST_CASE("a failing run is recorded as failed with its error and retried by the next sweep") {
+  TempDir dir;
+  dem::store::ResultsDb db(dir.file("conv.sqlite"));
+  int calls = 0;
+  FakeRunner fake;
+  auto flaky = [&](const RunConfig& c) {
+    ++calls;
+    if (c.value == 0.2 && calls < 10) throw dem::SimulationError("energy jumped: the integration is unstable");
+    return fake(c);
+  };
+  SweepRequest r = brazilian_rates({0.1, 0.2});
+  r.seeds = {1};
+  const SweepReport rep = run_sweep(db, r, flaky, nullptr, "v");
+  CHECK(rep.ran == 1);
+  CHECK(rep.failed == 1);
+  REQUIRE(rep.warnings.size() == 1);
+  CHECK_THAT(rep.warnings[0], Catch::Contains("unstable"));
+  CHECK(db.query("SELECT error FROM runs WHERE state = 'failed'").rows.at(0).at(0).get<std::string>() ==
+        "energy jumped: the integration is unstable");
+  CHECK(load_runs(db, Scene::brazilian).size() == 1);  // failed runs are not data
+  calls = 100;
+  const SweepReport retry = run_sweep(db, r, flaky, nullptr, "v");
+  CHECK(retry.ran == 1);
+  CHECK(retry.skipped == 1);
+  CHECK(count(db, "SELECT attempt FROM runs WHERE params_json LIKE '%\"value\":0.2%'") == 2);
+}
+
+TEST_CASE("a too fast loading rate is warned about and recorded as not quasi-static") {
+  TempDir dir;
+  dem::store::ResultsDb db(dir.file("conv.sqlite"));
+  FakeRunner fake;
+  fake.peak_scale = 1e-4;  // peak ~100 Pa (0.001 m/s) and ~900 Pa (8 m/s)
+  auto runner = [&fake](const RunConfig& c) { return fake(c); };
+  // I = 0.04/s * 1 mm * sqrt(2700/100) = 2e-4 (quiet); 320/s * 1 mm * sqrt(2700/900) = 0.55 (warned)
+  SweepRequest r = brazilian_rates({0.001, 8.0});
+  r.seeds = {1};
+  std::ostringstream log;
+  const SweepReport rep = run_sweep(db, r, runner, &log, "v");
+  REQUIRE(rep.warnings.size() == 1);
+  CHECK_THAT(rep.warnings[0], Catch::Contains("loading_rate = 8 seed 1"));
+  CHECK_THAT(rep.warnings[0], Catch::Contains("too fast to be quasi-static"));
+  CHECK_THAT(log.str(), Catch::Contains("warning: loading too fast"));
+  const auto runs = load_runs(db, Scene::brazilian);
+  REQUIRE(runs.size() == 2);
+  for (const auto& run : runs) CHECK(run.outcomes.at("quasi_static") == (run.value > 1 ? 0.0 : 1.0));
+}
+
+TEST_CASE("knob values are validated before anything runs") {
+  const BaseSpec ucs = default_base(Scene::ucs);
+  CHECK_THROWS_WITH(apply_knob(ucs, Knob::dt_factor, 1.5, 1), Catch::Contains("dt_factor = 1.5"));
+  CHECK_THROWS_AS(apply_knob(ucs, Knob::damping, 1.0, 1), dem::InputError);
+  CHECK_THROWS_AS(apply_knob(ucs, Knob::loading_rate, -0.1, 1), dem::InputError);
+  CHECK(apply_knob(ucs, Knob::resolution, 25, 1).spec.d_mean == Approx(1e-3));      // 25 across 2.5 cm
+  CHECK(apply_knob(ucs, Knob::resolution, 0.0007, 1).spec.d_mean == Approx(7e-4));  // a diameter
+  CHECK_THROWS_AS(apply_knob(ucs, Knob::resolution, 2, 1), dem::InputError);       // 2 across: too coarse
+
+  TempDir dir;
+  dem::store::ResultsDb db(dir.file("conv.sqlite"));
+  int calls = 0;
+  SweepRequest r;
+  r.base = ucs;
+  r.knob = Knob::dt_factor;
+  r.values = {0.2, 2.0};
+  CHECK_THROWS_AS(run_sweep(db, r, [&](const RunConfig&) { ++calls; return RunOutput{}; }), dem::InputError);
+  CHECK(calls == 0);
+}
+
+TEST_CASE("run keys differ by every field of the configuration and by code version") {
+  const BaseSpec b = default_base(Scene::ucs);
+  const RunConfig a = apply_knob(b, Knob::loading_rate, 0.1, 1);
+  CHECK(run_key(a, "v") == run_key(apply_knob(b, Knob::loading_rate, 0.1, 1), "v"));
+  CHECK(run_key(a, "v") != run_key(apply_knob(b, Knob::loading_rate, 0.1, 2), "v"));
+  CHECK(run_key(a, "v") != run_key(apply_knob(b, Knob::loading_rate, 0.2, 1), "v"));
+  CHECK(run_key(a, "v") != run_key(a, "w"));
+  BaseSpec other = b;
+  other.params.contact.bond.tensile_strength *= 1.1;
+  CHECK(run_key(a, "v") != run_key(apply_knob(other, Knob::loading_rate, 0.1, 1), "v"));
+  BaseSpec cached = b;
+  cached.settings.cache_dir = "/elsewhere";
+  cached.settings.threads = 2;
+  CHECK(run_key(a, "v") == run_key(apply_knob(cached, Knob::loading_rate, 0.1, 1), "v"));
+}
