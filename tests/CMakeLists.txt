@@ -12,7 +12,11 @@ function(dem_add_test_suite name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
   target_compile_definitions(${name} PRIVATE DEM_TEST_DATA="${DEM_TEST_DATA}"
                                              DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  catch_discover_tests(${name} TEST_PREFIX "${T_LABEL}: " PROPERTIES LABELS ${T_LABEL})
+  # ctest runs tests side by side (--parallel nproc): each gets one OpenMP thread unless it asks
+  # for more (the determinism tests do), so that tests never oversubscribe the cores (spin-waiting
+  # threads made them 10x slower; scripts/test also sets OMP_WAIT_POLICY=passive).
+  catch_discover_tests(${name} TEST_PREFIX "${T_LABEL}: "
+    PROPERTIES LABELS ${T_LABEL} ENVIRONMENT OMP_NUM_THREADS=1)
 endfunction()
 
 foreach(module engine lab store plot calibrate study converge scene)
