@@ -222,7 +222,7 @@ void parse_lab(const json& j, lab::LabSettings& lab) {
                  {"dt_factor", "damping", "loading_speed", "stop_fraction", "bond_gap", "max_strain", "record_every",
                   "cache_dir"});
   lab.dt_factor = r.number("dt_factor", lab.dt_factor);
-  require(lab.dt_factor > 0 && lab.dt_factor <= 1, r.path("dt_factor"), "a share of the critical time step in (0, 1]",
+  require(lab.dt_factor > 0 && lab.dt_factor <= 0.7, r.path("dt_factor"), "a share of the critical time step in (0, 0.7] (damped packings fail from 0.82)",
           lab.dt_factor);
   lab.local_damping = r.number("damping", lab.local_damping);
   require(lab.local_damping >= 0 && lab.local_damping < 1, r.path("damping"), "a local damping in [0, 1)",

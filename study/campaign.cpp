@@ -182,7 +182,7 @@ const std::vector<SceneField>& scene_fields() {
                  [](S& s) -> double& { return s.spec.residual_window; }),
       spec_field("residual_tolerance", "-", 0, true, 1, true, "relative change that counts as stable",
                  [](S& s) -> double& { return s.spec.residual_tolerance; }),
-      lab_field("dt_factor", "-", 0, true, 1, false, "time step as a fraction of the critical step",
+      lab_field("dt_factor", "-", 0, true, 0.7, false, "time step as a fraction of the critical step",
                 [](S& s) -> double& { return s.lab.dt_factor; }),
       lab_field("local_damping", "-", 0, false, 1, true, "local non-viscous damping coefficient",
                 [](S& s) -> double& { return s.lab.local_damping; }),

@@ -109,6 +109,7 @@ int run_study(const ConvergeOptions& o) {
   req.values = o.values;
   req.seeds = o.seeds;
 
+  for (double v : req.values) converge::apply_knob(req.base, knob, v, 1);  // refuse bad values before touching the DB
   store::ResultsDb db(o.db);
   const converge::SweepReport rep = converge::run_sweep(db, req, converge::run_lab_test, o.json ? nullptr : &std::cerr);
   std::map<converge::Knob, double> refs;

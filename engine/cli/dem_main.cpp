@@ -1,5 +1,6 @@
 // `dem`: the engine's command line. `dem lab ucs|brazilian` runs a virtual lab test over
-// packing seeds; `dem bench` times benchmark scene A (or B with --bonded).
+// packing seeds; `dem converge` studies speed against accuracy (docs/speed-accuracy.md);
+// `dem bench` times benchmark scene A (or B with --bonded).
 #include <cstdio>
 #include <iostream>
 

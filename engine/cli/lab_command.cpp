@@ -114,7 +114,9 @@ int run(const LabOptions& o) {
                 {"final_stress", out->final_stress}, {"particles", out->particles}, {"bonds", out->bonds},
                 {"steps", out->steps}, {"wall_s", out->wall_s},
                 {"failures", {{"tensile", f.tensile}, {"compressive", f.compressive}, {"tst", f.tst}, {"cst", f.cst}}},
-                {"artifacts", out->artifacts}});
+                {"artifacts", out->artifacts}, {"inertial_number", out->inertial_number},
+                {"warnings", out->warnings}});
+    for (const auto& w : out->warnings) std::cerr << o.test << " seed " << seed << ": " << w << "\n";
     runs.push_back(run);
     if (!o.json)
       std::cerr << o.test << " seed " << seed << ": " << out->particles << " particles, " << out->bonds << " bonds, "

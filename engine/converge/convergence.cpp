@@ -335,7 +335,11 @@ ChosenSettings choose_settings(Scene scene, const std::vector<KnobSummary>& summ
                       k == Knob::dt_factor ? max_dt_factor : std::numeric_limits<double>::infinity());
     error_sum += c.error;
     switch (k) {
-      case Knob::loading_rate: out.loading_speed = c.value; break;
+      case Knob::loading_rate:
+        out.loading_speed = c.value;
+        if (c.mean.count("strain_rate")) out.strain_rate = c.mean.at("strain_rate");
+        if (c.mean.count("inertial_number")) out.inertial_number = c.mean.at("inertial_number");
+        break;
       case Knob::dt_factor: out.dt_factor = c.value; break;
       case Knob::damping: out.local_damping = c.value; break;
       case Knob::resolution:
@@ -345,6 +349,7 @@ ChosenSettings choose_settings(Scene scene, const std::vector<KnobSummary>& summ
     why << c.why << ". ";
     out.choices.push_back(std::move(c));
   }
+  out.smaller_side = smaller_side;
   out.particles_across = out.d_mean > 0 ? smaller_side / out.d_mean : 0;
   why << "Knobs are chosen one at a time from the defaults; their errors add up to at most about "
       << pct(error_sum) << " together.";
@@ -362,7 +367,9 @@ nlohmann::json to_json(const ChosenSettings& c) {
   return {{"scene", to_string(c.scene)},       {"tolerance", c.tolerance},
           {"loading_speed", c.loading_speed},  {"dt_factor", c.dt_factor},
           {"local_damping", c.local_damping},  {"d_mean", c.d_mean},
-          {"particles_across", c.particles_across}, {"why", c.why},
+          {"particles_across", c.particles_across}, {"smaller_side", c.smaller_side},
+          {"strain_rate", c.strain_rate},      {"inertial_number", c.inertial_number},
+          {"why", c.why},
           {"knobs", knobs}};
 }
 

@@ -117,12 +117,18 @@ inline constexpr double kMaxChosenDtFactor = 0.5;
 
 // The chosen settings of a scene, as results/convergence/chosen-<scene>.json:
 // {"scene", "tolerance", "loading_speed" (m/s), "dt_factor", "local_damping", "d_mean" (m),
-//  "particles_across" (smaller side / d_mean), "why" (text), "knobs": {knob: {...}}}
+//  "particles_across" (smaller side / d_mean), "smaller_side" (m, of the study's specimen),
+//  "strain_rate" (1/s) and "inertial_number" of the chosen loading speed (0 without rate data),
+//  "why" (text), "knobs": {knob: {value, reference, error, error_scatter, worst_outcome,
+//  cost_ratio, time_ratio, why}}}
 // A knob without data keeps the lab default (LabSettings, d_mean 1 mm) and says so in "why".
+// loading_speed and d_mean are for the study's specimen: for another specimen keep the strain
+// rate (speed = strain_rate * gauge) and particles_across (d_mean = side / particles_across).
 struct ChosenSettings {
   Scene scene = Scene::ucs;
   double tolerance = 0.02;
   double loading_speed = 0, dt_factor = 0, local_damping = 0, d_mean = 0, particles_across = 0;
+  double smaller_side = 0, strain_rate = 0, inertial_number = 0;
   std::vector<Choice> choices;  // the knobs with data
   std::string why;
 };

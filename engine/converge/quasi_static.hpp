@@ -10,10 +10,12 @@
 
 namespace dem::converge {
 
-// Above this, granular flows are no longer quasi-static (GDR MiDi 2004: I < 1e-3). For the
-// bonded rock of this project the measured rate error is already ~2% at I ~ 1e-4, see
-// docs/speed-accuracy.md, so a lab test should stay well below it.
-inline constexpr double kQuasiStaticInertialNumber = 1e-3;
+// The warning threshold. Granular flows are commonly called quasi-static below I = 1e-3 (GDR
+// MiDi 2004), but the bonded rock of this project is far more rate-sensitive: measured against
+// the slowest rate (docs/speed-accuracy.md), the peak stress is 30-130% too high at I ~ 1e-3,
+// and at I ~ 1e-4 still 2% (Brazilian), 9% (direct shear) and 13% (UCS). Above 1e-4 a test is
+// certainly not quasi-static; 2% accuracy needs I of about 2e-5 (UCS), less for direct shear.
+inline constexpr double kQuasiStaticInertialNumber = 1e-4;
 
 // I = strain_rate * d_mean * sqrt(density / stress); 0 for stress <= 0 (no stress, no scale).
 inline double inertial_number(double strain_rate, double d_mean, double density, double stress) {
@@ -36,7 +38,7 @@ inline QuasiStaticCheck quasi_static_warning(double strain_rate, double d_mean, 
   if (!c.quasi_static) {
     char buf[320];
     std::snprintf(buf, sizeof buf,
-                  "warning: loading too fast to be quasi-static: inertial number I = %.3g > %.3g "
+                  "warning: loading too fast to be quasi-static: inertial number I = %.4g > %.3g "
                   "(strain rate %.3g 1/s, d_mean %.3g m, density %.4g kg/m^3, stress %.4g Pa); "
                   "lower the loading speed",
                   c.inertial_number, threshold, strain_rate, d_mean, density, stress);

@@ -91,6 +91,7 @@ SweepReport run_sweep(store::ResultsDb& db, const SweepRequest& request, const R
     res.outcomes["strain_rate"] = c.strain_rate();
     res.outcomes["inertial_number"] = q.inertial_number;
     res.outcomes["quasi_static"] = q.quasi_static ? 1.0 : 0.0;
+    res.outcomes["quasi_static_threshold"] = threshold;
     res.outcomes["particle_steps"] = static_cast<double>(out.particles) * static_cast<double>(out.steps);
     res.wall_s = out.wall_s;
     res.particles = out.particles;

@@ -35,7 +35,7 @@ std::string run_key(const RunConfig& c, const std::string& code_version);
 
 // Runs every (value, seed) that is not complete yet and records it: outcomes (the runner's, plus
 // knob_value, d_mean, dt_factor, loading_speed, local_damping, strain_rate, inertial_number,
-// quasi_static (1/0), particle_steps), wall time, particles, steps and the stress curve. A run
+// quasi_static (1/0) and quasi_static_threshold (the I it was judged against), particle_steps), wall time, particles, steps and the stress curve. A run
 // that throws is recorded as failed with its error (and retried by the next call). log: one
 // line per run (nullptr: quiet).
 SweepReport run_sweep(store::ResultsDb& db, const SweepRequest& request, const Runner& runner,

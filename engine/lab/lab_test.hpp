@@ -1,7 +1,8 @@
 #pragma once
 // Settings shared by the virtual lab tests (uniaxial compression, Brazilian, direct shear):
-// how fine, how fast and how long. The defaults are the converged, cheapest settings of
-// docs/speed-accuracy.md.
+// how fine, how fast and how long. docs/speed-accuracy.md measures what each costs and how far
+// it is from converged: at these defaults the UCS peak is ~4% and the direct shear peak ~9%
+// above the slowest-rate value; `dem converge choose` gives the cheapest settings inside a tolerance.
 #include <cstdint>
 #include <functional>
 #include <string>

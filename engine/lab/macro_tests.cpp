@@ -72,7 +72,10 @@ double fitted_lateral_strain(const Particles& p, const std::vector<double>& x0_b
 }  // namespace
 
 void validate(const LabSettings& s) {
-  require(s.dt_factor > 0 && s.dt_factor <= 1, "dt_factor", s.dt_factor, "0 < dt_factor <= 1 (of the critical step)");
+  // Damped packings go unstable from 0.82 of the critical step (docs/speed-accuracy.md,
+  // stability map), below the engine's own limit of 1: the lab keeps a margin.
+  require(s.dt_factor > 0 && s.dt_factor <= 0.7, "dt_factor", s.dt_factor,
+          "0 < dt_factor <= 0.7 (of the critical step; damped packings fail from 0.82)");
   require(s.local_damping >= 0 && s.local_damping < 1, "local_damping", s.local_damping, "0 <= damping < 1");
   require(s.loading_speed > 0 && s.loading_speed <= 10, "loading_speed", s.loading_speed, "0 < speed <= 10 m/s");
   require(s.stop_fraction > 0 && s.stop_fraction < 1, "stop_fraction", s.stop_fraction, "0 < fraction < 1");

@@ -41,6 +41,8 @@ struct LabOutcome {
   std::int64_t particles = 0, bonds = 0, steps = 0;
   double wall_s = 0;
   std::vector<std::string> artifacts;  // snapshot files written by the hook
+  double inertial_number = 0;          // strain rate * d_mean * sqrt(rho / peak stress)
+  std::vector<std::string> warnings;   // e.g. loading too fast to be quasi-static
 };
 
 struct UcsResult : LabOutcome {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "converge/quasi_static.hpp"
 #include "core/errors.hpp"
 
 namespace dem::lab {
@@ -77,6 +78,19 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
     if (below >= 2) break;
   }
   out.final_stress = out.curve.empty() ? 0.0 : out.curve.back().stress;
+  // Quasi-static check at the peak stress (docs/speed-accuracy.md).
+  const Particles& p = sim.particles();
+  double d_mean = 0, mass = 0, area = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    d_mean += 2 * p.radius[k];
+    mass += p.mass[k];
+    area += M_PI * p.radius[k] * p.radius[k];
+  }
+  d_mean /= static_cast<double>(p.size());
+  const auto check = converge::quasi_static_warning(s.loading_speed / scene.gauge, d_mean,
+                                                    mass / (area * sim.settings().thickness), out.peak_stress);
+  out.inertial_number = check.inertial_number;
+  if (!check.quasi_static) out.warnings.push_back(check.message);
   out.failures = sim.failures();
   out.particles = static_cast<std::int64_t>(sim.particles().size());
   out.steps = sim.step();

@@ -172,7 +172,8 @@ TEST_CASE("chosen settings: per-knob choices, lab defaults for knobs without dat
   CHECK_THAT(c.why, Catch::Contains("damping: no convergence data"));
   CHECK_THAT(c.why, Catch::Contains("add up to at most about 2.50%"));
   const nlohmann::json j = to_json(c);
-  for (const char* key : {"loading_speed", "dt_factor", "d_mean", "local_damping", "why", "tolerance", "knobs"})
+  for (const char* key : {"loading_speed", "dt_factor", "d_mean", "local_damping", "why", "tolerance", "knobs",
+                          "particles_across", "strain_rate", "inertial_number", "smaller_side"})
     CHECK(j.contains(key));
   CHECK(j["knobs"]["loading_rate"]["cost_ratio"].get<double>() == Approx(2.0));
   CHECK(j["knobs"]["dt_factor"]["error"].get<double>() == Approx(0.015));

@@ -19,7 +19,8 @@ TEST_CASE("a loading rate with I above the threshold gives a warning naming I; a
   const QuasiStaticCheck fast = quasi_static_warning(200.0, 1e-3, 2700.0, 1e6);  // I = 0.2 * 0.052 = 1.04e-2
   CHECK_FALSE(fast.quasi_static);
   CHECK(fast.inertial_number == Approx(0.2 * std::sqrt(2700.0 / 1e6)));
-  CHECK_THAT(fast.message, Catch::Contains("quasi-static") && Catch::Contains("inertial number I = 0.0104"));
+  CHECK_THAT(fast.message, Catch::Contains("quasi-static") && Catch::Contains("inertial number I = 0.01039"));
+  CHECK(kQuasiStaticInertialNumber == 1e-4);
   const QuasiStaticCheck slow = quasi_static_warning(1.0, 1e-3, 2700.0, 2e6);  // I = 3.7e-5
   CHECK(slow.quasi_static);
   CHECK(slow.message.empty());

@@ -3,41 +3,21 @@
 // quasi-static warning recorded, read back, summarised, chosen and charted.
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
 
-#include <unistd.h>
-
 #include "converge/chart.hpp"
 #include "converge/sweep.hpp"
 #include "core/errors.hpp"
+#include "support/temp_dir.hpp"
 
 using namespace dem::converge;
 namespace fs = std::filesystem;
 
 namespace {
 
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path_ = fs::temp_directory_path() / ("dem_converge_test_" + std::to_string(getpid()) + "_" +
-                                         std::to_string(counter++) + "_" +
-                                         std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
+using dem::testing::TempDir;
 
 // Tensile strength that grows with the loading speed, plus a little per seed; cost ~ 1/speed.
 struct FakeRunner {
@@ -62,6 +42,7 @@ SweepRequest brazilian_rates(std::vector<double> values) {
   r.knob = Knob::loading_rate;
   r.values = std::move(values);
   r.seeds = {1, 2};
+  r.inertial_threshold = 1e-2;  // the fake strengths are quasi-static at these rates
   return r;
 }
 
@@ -131,6 +112,8 @@ TEST_CASE("a convergence sweep is recorded, resumed, extended and read back") {
   const ChosenSettings c5 = choose_settings(Scene::brazilian, latest_per_knob(all), 0.05, 0.025);
   CHECK(c5.loading_speed == 0.1);
   CHECK(c5.choices.at(0).cost_ratio == Approx(2.0));
+  CHECK(c5.strain_rate == Approx(0.1 / 0.025));
+  CHECK(c5.inertial_number > 0);
 
   // Charts: both PNGs written.
   const auto paths = write_convergence_charts(all, 0.02, "test", dir.file("charts/conv"));
@@ -171,8 +154,10 @@ TEST_CASE("a too fast loading rate is warned about and recorded as not quasi-sta
   FakeRunner fake;
   fake.peak_scale = 1e-4;  // peak ~100 Pa (0.001 m/s) and ~900 Pa (8 m/s)
   auto runner = [&fake](const RunConfig& c) { return fake(c); };
-  // I = 0.04/s * 1 mm * sqrt(2700/100) = 2e-4 (quiet); 320/s * 1 mm * sqrt(2700/900) = 0.55 (warned)
-  SweepRequest r = brazilian_rates({0.001, 8.0});
+  // Default threshold 1e-4. I = 0.004/s * 1 mm * sqrt(2700/100) = 2e-5 (quiet);
+  // 320/s * 1 mm * sqrt(2700/900) = 0.55 (warned).
+  SweepRequest r = brazilian_rates({0.0001, 8.0});
+  r.inertial_threshold = 0;
   r.seeds = {1};
   std::ostringstream log;
   const SweepReport rep = run_sweep(db, r, runner, &log, "v");

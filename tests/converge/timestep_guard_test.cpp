@@ -36,12 +36,12 @@ TEST_CASE("the engine refuses a time step above the critical step, naming the st
   CHECK_NOTHROW(sim->set_time_step(tc));        // exactly critical is allowed (factor 1.0)
 }
 
-TEST_CASE("lab settings refuse a time-step factor above 1, naming dt_factor") {
+TEST_CASE("lab settings refuse a time-step factor above 0.7, where damped packings start to fail, naming dt_factor") {
   lab::LabSettings s;
-  s.dt_factor = 1.2;
+  s.dt_factor = 0.8;  // the stability map: damped packings fail from 0.82
   CHECK_THROWS_AS(lab::validate(s), InputError);
-  CHECK_THROWS_WITH(lab::validate(s), Catch::Contains("dt_factor") && Catch::Contains("1.2"));
-  s.dt_factor = 1.0;
+  CHECK_THROWS_WITH(lab::validate(s), Catch::Contains("dt_factor") && Catch::Contains("0.8"));
+  s.dt_factor = 0.7;
   CHECK_NOTHROW(lab::validate(s));
 }
 

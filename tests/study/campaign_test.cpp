@@ -89,7 +89,7 @@ TEST_CASE("an out-of-range or ill-typed value is refused naming the field and it
 
   j = small_campaign_json();
   j["lab"]["dt_factor"] = 1.5;
-  REQUIRE_THROWS_WITH(parse_campaign(j), Contains("dt_factor = 1.5") && Contains("0 < dt_factor <= 1"));
+  REQUIRE_THROWS_WITH(parse_campaign(j), Contains("dt_factor = 1.5") && Contains("0 < dt_factor <= 0.7"));
 
   j = small_campaign_json();
   j["spec"]["joint_inclination_deg"] = 90;
