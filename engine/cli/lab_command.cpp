@@ -45,15 +45,8 @@ lab::MicroParams load_parameters(const LabOptions& o) {
     p = lab::micro_params_from_json(j, o.parameters);
   }
   for (const std::string& s : o.sets) {
-    const auto eq = s.find('=');
-    if (eq == std::string::npos) throw InputError("--set '" + s + "': expected name=value");
-    double v = 0;
-    try {
-      v = std::stod(s.substr(eq + 1));
-    } catch (const std::exception&) {
-      throw InputError("--set " + s.substr(0, eq) + ": '" + s.substr(eq + 1) + "' is not a number");
-    }
-    lab::set_param(p, s.substr(0, eq), v);
+    const auto [name, v] = lab::parse_assignment(s);
+    lab::set_param(p, name, v);
   }
   lab::validate(p);
   return p;
@@ -218,13 +211,8 @@ void apply_scene_sets(LabOptions& o) {
   for (const std::string& s : o.sets) {
     const auto eq = s.find('='), dot = s.find('.');
     if (eq != std::string::npos && dot != std::string::npos && dot < eq) {
-      double v = 0;
-      try {
-        v = std::stod(s.substr(eq + 1));
-      } catch (const std::exception&) {
-        throw InputError("--set " + s.substr(0, eq) + ": '" + s.substr(eq + 1) + "' is not a number");
-      }
-      set_scene_field(o, s.substr(0, dot), s.substr(dot + 1, eq - dot - 1), v);
+      const auto [name, v] = lab::parse_assignment(s);
+      set_scene_field(o, name.substr(0, dot), name.substr(dot + 1), v);
     } else {
       micro.push_back(s);
     }

@@ -5,16 +5,13 @@
 #include <filesystem>
 #include <sstream>
 
+#include "core/errors.hpp"
+
 namespace dem::converge {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(3);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return format_number(v, 3); }
 
 std::string knob_label(const KnobSummary& s, bool several) {
   std::string l;

@@ -15,12 +15,7 @@ namespace dem::converge {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return format_number(v); }
 
 lab::SizeDistribution sizes_of(const BaseSpec& b) {
   lab::SizeDistribution s;

@@ -12,12 +12,7 @@ namespace dem::converge {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return format_number(v); }
 
 constexpr double kStaleAfterS = 3600.0;  // a run nobody has heart-beaten for an hour is abandoned
 

@@ -91,4 +91,18 @@ void validate(const MicroParams& p) {
     throw InputError("thickness must be a positive length in m (got " + std::to_string(p.thickness) + ")");
 }
 
+std::pair<std::string, double> parse_assignment(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) throw InputError("--set '" + text + "': expected name=value");
+  const std::string name = text.substr(0, eq), value = text.substr(eq + 1);
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(value, &used);
+    if (used != value.size()) throw std::invalid_argument(value);
+    return {name, v};
+  } catch (const std::exception&) {
+    throw InputError("--set " + name + ": '" + value + "' is not a number");
+  }
+}
+
 }  // namespace dem::lab

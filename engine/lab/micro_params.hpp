@@ -2,6 +2,7 @@
 // The micro-parameters of the cemented-rock model (paper Table 1) as one value: what
 // `calibrate` fits and writes to results/calibrated.json, and what lab tests and the study read.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -33,5 +34,8 @@ MicroParams micro_params_from_json(const nlohmann::json& j, const std::string& c
 
 // Checks every range (InputError naming the field and the allowed range).
 void validate(const MicroParams& p);
+
+// A command-line assignment `name=value` (e.g. --set kn=2e8); InputError if malformed.
+std::pair<std::string, double> parse_assignment(const std::string& text);
 
 }  // namespace dem::lab

@@ -394,15 +394,8 @@ int run_scene_command(const std::string& path, const nlohmann::json& j, const st
                       bool json) {
   EngineScene s = parse_engine_scene(j, path);
   for (const std::string& kv : sets) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos) throw InputError("--set '" + kv + "': expected name=value (a micro-parameter)");
-    double v = 0;
-    try {
-      v = std::stod(kv.substr(eq + 1));
-    } catch (const std::exception&) {
-      throw InputError("--set " + kv.substr(0, eq) + ": '" + kv.substr(eq + 1) + "' is not a number");
-    }
-    lab::set_param(s.material, kv.substr(0, eq), v);
+    const auto [name, v] = lab::parse_assignment(kv);
+    lab::set_param(s.material, name, v);
   }
   lab::validate(s.material);
   const RunResult r = run_engine_scene(s, {true});
