@@ -184,34 +184,29 @@ RunOutput run_lab_test(const RunConfig& c) {
   const std::size_t cached_before = files_in(cache);
   const double cpu0 = process_cpu_s();
   RunOutput out;
-  auto curve_of = [](const std::vector<lab::CurvePoint>& curve) {
+  // What both platen tests record besides their own properties.
+  auto record_platen_test = [&out](const lab::LabOutcome& r) {
+    out.outcomes["peak_stress"] = r.peak_stress;
+    out.outcomes["crack_init_stress"] = r.crack_init_stress;
+    out.outcomes["bonds"] = static_cast<double>(r.bonds);
+    out.particles = r.particles;
+    out.steps = r.steps;
+    out.wall_s = r.wall_s;
     std::vector<std::pair<double, double>> pts;
-    for (const auto& p : curve) pts.emplace_back(p.strain, p.stress);
-    return pts;
+    for (const auto& p : r.curve) pts.emplace_back(p.strain, p.stress);
+    out.series.emplace_back("stress_strain", std::move(pts));
   };
   switch (b.scene) {
     case Scene::ucs: {
       const lab::UcsResult r = lab::run_ucs(b.params, {b.width, b.height, sizes_of(b), 0.20}, b.settings, c.seed);
       out.outcomes = {{"E", r.youngs_modulus}, {"nu", r.poisson_ratio}, {"ucs", r.ucs}};
-      out.outcomes["peak_stress"] = r.peak_stress;
-      out.outcomes["crack_init_stress"] = r.crack_init_stress;
-      out.outcomes["bonds"] = static_cast<double>(r.bonds);
-      out.particles = r.particles;
-      out.steps = r.steps;
-      out.wall_s = r.wall_s;
-      out.series.emplace_back("stress_strain", curve_of(r.curve));
+      record_platen_test(r);
       break;
     }
     case Scene::brazilian: {
       const lab::BrazilianResult r = lab::run_brazilian(b.params, {b.diameter, sizes_of(b), 0.20}, b.settings, c.seed);
       out.outcomes = {{"tensile", r.tensile_strength}, {"peak_force", r.peak_force}};
-      out.outcomes["peak_stress"] = r.peak_stress;
-      out.outcomes["crack_init_stress"] = r.crack_init_stress;
-      out.outcomes["bonds"] = static_cast<double>(r.bonds);
-      out.particles = r.particles;
-      out.steps = r.steps;
-      out.wall_s = r.wall_s;
-      out.series.emplace_back("stress_strain", curve_of(r.curve));
+      record_platen_test(r);
       break;
     }
     case Scene::shear: {

@@ -40,6 +40,20 @@ lab::Sample small_sample(const lab::MicroParams& p, double side, const std::stri
   return lab::make_sample(s, cache_dir);
 }
 
+// Four fixed frictionless walls around [0, w] x [0, h], each three times the box long.
+void add_box_walls(Simulation& sim, const lab::MicroParams& p, double w, double h) {
+  const Vec2 inside(0.5 * w, 0.5 * h);
+  auto wall = [&](const char* name, Vec2 a, Vec2 b) {
+    Wall wl = make_wall(name, a, b, inside);
+    wl.contact = ParticleContactParams{p.contact.particle.kn, 0.4 * p.contact.particle.kn, 0.0, 0.0};
+    sim.add_wall(wl);
+  };
+  wall("bottom", {-w, 0}, {2 * w, 0});
+  wall("top", {-w, h}, {2 * w, h});
+  wall("left", {0, -h}, {0, 2 * h});
+  wall("right", {w, -h}, {w, 2 * h});
+}
+
 double mechanical(const Simulation& sim) {
   const EnergyLedger e = sim.energy();
   return e.kinetic() + e.stored;
@@ -62,17 +76,7 @@ std::vector<StabilityScene> standard_scenes(const std::string& cache_dir, bool l
     q.add(xb, y, r, p.density, p.thickness);
     auto sim = std::make_unique<Simulation>(std::move(q), Domain::open(), RockContactLaw(p.contact, false),
                                             pair_settings(p, damping));
-    const double w = xb + r - dw, h = 2 * y;
-    const Vec2 inside(0.5 * w, 0.5 * h);
-    auto wall = [&](const char* name, Vec2 a, Vec2 b) {
-      Wall wl = make_wall(name, a, b, inside);
-      wl.contact = ParticleContactParams{p.contact.particle.kn, 0.4 * p.contact.particle.kn, 0.0, 0.0};
-      sim->add_wall(wl);
-    };
-    wall("bottom", {-w, 0}, {2 * w, 0});
-    wall("top", {-w, h}, {2 * w, h});
-    wall("left", {0, -h}, {0, 2 * h});
-    wall("right", {w, -h}, {w, 2 * h});
+    add_box_walls(*sim, p, xb + r - dw, 2 * y);
     return sim;
   };
   out.push_back(cc);
@@ -100,16 +104,7 @@ std::vector<StabilityScene> standard_scenes(const std::string& cache_dir, bool l
     SimulationSettings set = pair_settings(p, damping);
     set.skin = 1e-4;
     auto sim = std::make_unique<Simulation>(std::move(s.particles), Domain::open(), RockContactLaw(p.contact, false), set);
-    const Vec2 inside(0.5 * side, 0.5 * side);
-    auto wall = [&](const char* name, Vec2 a, Vec2 b) {
-      Wall w = make_wall(name, a, b, inside);
-      w.contact = ParticleContactParams{p.contact.particle.kn, 0.4 * p.contact.particle.kn, 0.0, 0.0};
-      sim->add_wall(w);
-    };
-    wall("bottom", {-side, 0}, {2 * side, 0});
-    wall("top", {-side, side}, {2 * side, side});
-    wall("left", {0, -side}, {0, 2 * side});
-    wall("right", {side, -side}, {side, 2 * side});
+    add_box_walls(*sim, p, side, side);
     return sim;
   };
   out.push_back(pk);

@@ -143,7 +143,6 @@ BrazilianResult run_brazilian(const MicroParams& p, const BrazilianSpec& spec, c
   run_platen_loading(*sim, scene, s, r);
   if (snapshot) r.artifacts = snapshot(*sim, "end");
   r.tensile_strength = r.peak_stress;
-  r.peak_force = r.peak_stress / to_stress;
   return r;
 }
 

@@ -35,6 +35,7 @@ struct LabOutcome {
   std::vector<CurvePoint> curve;
   std::vector<BondFailure> failures;  // every bond failure event
   double peak_stress = 0, peak_strain = 0;
+  double peak_force = 0;              // mean platen force at the peak (N), read from the walls
   double crack_init_stress = 0;       // stress at the first bond failure
   double final_stress = 0;            // where the test stopped (post-peak drop)
   double locked_in_stress = 0;        // platen stress before loading (from generation), the zero of the curve
@@ -53,7 +54,6 @@ struct UcsResult : LabOutcome {
 
 struct BrazilianResult : LabOutcome {
   double tensile_strength = 0;  // 2 F_peak / (pi D L) (Pa)
-  double peak_force = 0;        // N
 };
 
 UcsResult run_ucs(const MicroParams& p, const UcsSpec& spec, const LabSettings& s, std::uint64_t seed,

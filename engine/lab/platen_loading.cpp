@@ -59,7 +59,8 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
     steps += s.record_every;
     CurvePoint pt;
     pt.strain = closure() / scene.gauge;
-    pt.stress = scene.stress(mean_force()) - stress0;  // the locked-in platen stress is the zero
+    const double force = mean_force();
+    pt.stress = scene.stress(force) - stress0;  // the locked-in platen stress is the zero
     pt.lateral_strain = scene.lateral_strain ? scene.lateral_strain() : 0.0;
     pt.failures = failure_counts(sim);
     out.curve.push_back(pt);
@@ -70,6 +71,7 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
     if (pt.stress > out.peak_stress) {
       out.peak_stress = pt.stress;
       out.peak_strain = pt.strain;
+      out.peak_force = force;
     }
     // Past the peak: the specimen is failing (a share of its bonds broke, not a few crushed at
     // a platen) and the stress has stayed below the stop share of the peak for two points.
