@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <exception>
 #include <stdexcept>
 
@@ -243,15 +244,25 @@ class Driver {
 
 std::vector<double> scaled_start(const CalibrationSpec& spec, const ParameterSpace& space, const EvaluationRecord& from) {
   lab::MicroParams p = from.params;
+  // Each parameter's factors multiply first, then the product is clipped once to the bounds.
+  std::map<std::string, double> factors;
+  const auto ratio = [&](Property property) {
+    const auto k = static_cast<std::size_t>(property);
+    return spec.targets[k].value / from.mean[k];
+  };
   for (const ScalingGroup& g : spec.scaling.groups) {
-    const int k = static_cast<int>(g.property);
-    const double factor = spec.targets[static_cast<std::size_t>(k)].value / from.mean[static_cast<std::size_t>(k)];
+    // E and strengths: proportional; nu: the ratio ks/kn (kn inversely).
+    const bool nu = g.property == Property::nu;
+    const double factor = nu ? std::pow(ratio(g.property), -1.0 / kPoissonRatioExponent) : ratio(g.property);
     if (!(std::isfinite(factor) && factor > 0)) continue;
     for (const auto& n : g.parameters) {
-      const int i = space.index(n);
-      if (i < 0) continue;
-      lab::set_param(p, n, space.clip(i, lab::get_param(p, n) * factor));
+      auto it = factors.try_emplace(n, 1.0).first;
+      it->second *= (nu && n == "kn") ? 1.0 / factor : factor;
     }
+  }
+  for (const auto& [n, factor] : factors) {
+    const int i = space.index(n);
+    if (i >= 0) lab::set_param(p, n, space.clip(i, lab::get_param(p, n) * factor));
   }
   std::vector<double> x = space.to_unit(p);
   for (double& u : x) u = std::clamp(u, 0.0, 1.0);

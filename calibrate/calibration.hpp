@@ -56,8 +56,16 @@ struct CalibrationResult {
 CalibrationResult run_calibration(const CalibrationSpec& spec, const MacroModel& model,
                                   const CalibrationOptions& options = {});
 
-// The physics-informed rescaling of one evaluated point: each group's free parameters times
-// target / DEM mean of the group's property, clipped to the bounds. Returns the new coordinates.
+// Poisson's ratio of the bonded packing against the stiffness ratio: nu ~ (ks/kn)^-0.43. The
+// direction is the lattice result nu = (kn - ks) / (3 kn + ks) of a 2D triangular packing
+// (local slope -0.5 near ks/kn = 0.3); the exponent is measured on this model: nu 0.24 at
+// Table 1's ks/kn = 0.4 and 0.31 at 0.22 (docs/calibration.md).
+inline constexpr double kPoissonRatioExponent = 0.43;
+
+// The physics-informed rescaling of one evaluated point: the free parameters of the E and
+// strength groups times target / DEM mean of the group's property; then the nu group's stiffness
+// (ks, or kn inversely) times (DEM / target)^(1 / kPoissonRatioExponent), which moves ks/kn to
+// where the power law puts the target; all clipped to the bounds. Returns the new coordinates.
 std::vector<double> scaled_start(const CalibrationSpec& spec, const ParameterSpace& space,
                                  const EvaluationRecord& from);
 

@@ -125,17 +125,19 @@ std::string Evaluator::evaluation_key(const lab::MicroParams& p) const {
 }
 
 std::string Evaluator::run_key(LabTest test, const lab::MicroParams& p, std::uint64_t seed) const {
-  nlohmann::json sample;
-  if (test == LabTest::uniaxial)
-    sample = {{"width", spec_.ucs.width}, {"height", spec_.ucs.height}};
-  else
-    sample = {{"diameter", spec_.brazilian.diameter}};
-  sample["d_mean"] = spec_.ucs.sizes.d_mean;
+  // A run is identified by its own sample and lab settings only, so that changing the other
+  // test's settings does not rerun this one.
+  const char* key_name = test == LabTest::uniaxial ? "ucs" : "brazilian";
+  const nlohmann::json identity = identity_json(spec_);
+  nlohmann::json sample = identity["samples"][key_name];
   sample["size_ratio"] = spec_.ucs.sizes.size_ratio;
   sample["void_ratio"] = spec_.ucs.void_ratio;
   nlohmann::json params = nlohmann::json::object();
   for (const auto& n : lab::micro_param_names()) params[n] = format12(lab::get_param(p, n));
-  nlohmann::json lab = identity_json(spec_)["lab"];
+  nlohmann::json lab = identity["lab"];
+  lab.erase("ucs");
+  lab.erase("brazilian");
+  lab.update(identity["lab"][key_name]);
   const nlohmann::json key = {{"model", model_.id},   {"scene", scene_name(test)}, {"sample", sample},
                               {"lab", lab},           {"params", params},          {"seed", seed},
                               {"code_version", DEM_CODE_VERSION}};

@@ -3,13 +3,14 @@
 //
 //   calibrate TARGETS.json [--db PATH] [--output PATH] [--json] [--algorithm NAME]
 //             [--max-evaluations N] [--seeds K] [--threads N] [--quiet] [--model dem|fake]
-//             [--scaling-rounds N]
+//             [--scaling-rounds N] [--converged DIR|none]
 //   calibrate compare TARGETS.json --algorithms LN_BOBYQA,LN_SBPLX,... --starts N [same options]
 //
 // Exit codes: 0 finished (the result says whether the targets were met), 1 runtime error,
 // 2 bad input (spec or command line; nothing written).
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -36,6 +37,7 @@ struct CommonOptions {
   bool json = false, quiet = false;
   int max_evaluations = 0, seeds = 0, threads = 0, scaling_rounds = -1;
   std::string model = "dem";
+  std::string converged;  // "": converged/ beside the targets file; "none": the lab defaults
 };
 
 void add_common(CLI::App& app, CommonOptions& o) {
@@ -52,6 +54,28 @@ void add_common(CLI::App& app, CommonOptions& o) {
       ->check(CLI::IsMember({"dem", "fake"}));
   app.add_option("--scaling-rounds", o.scaling_rounds, "physics-informed start rounds (overrides scaling_start.rounds)")
       ->check(CLI::Range(0, 5));
+  app.add_option("--converged", o.converged,
+                 "directory of chosen-ucs.json / chosen-brazilian.json (`dem converge choose`) whose loading "
+                 "rate, time step, damping and resolution apply where the targets file sets none (default: "
+                 "converged/ beside the targets file; none: the lab defaults)");
+}
+
+// The converged lab settings, applied where the spec is silent; what was set is printed
+// (stderr, so that --json keeps stdout to one object).
+void apply_converged(CalibrationSpec& spec, const CommonOptions& o) {
+  std::vector<std::string> lines;
+  if (o.converged == "none") {
+    lines = apply_converged_settings(spec, std::nullopt, std::nullopt);
+  } else {
+    const std::filesystem::path dir =
+        o.converged.empty() ? std::filesystem::path(o.targets).parent_path() / "converged" : std::filesystem::path(o.converged);
+    if (!o.converged.empty() && !std::filesystem::is_directory(dir))
+      throw dem::InputError("--converged: '" + o.converged + "' is not a directory (or give none)");
+    lines = apply_converged_settings(spec, dem::lab::read_converged_settings(dir, "ucs"),
+                                     dem::lab::read_converged_settings(dir, "brazilian"));
+  }
+  if (o.quiet) return;
+  for (const auto& line : lines) std::cerr << "calibrate: lab " << line << "\n";
 }
 
 void apply_overrides(CalibrationSpec& spec, const CommonOptions& o) {
@@ -72,9 +96,9 @@ MacroModel make_model(const CalibrationSpec& spec, const CommonOptions& o, int& 
   const int total = total_threads(o);
   workers = std::min(total, static_cast<int>(2 * spec.seeds.size()));
   if (o.model == "fake") return fake_macro_model();
-  dem::lab::LabSettings lab = spec.lab;
-  lab.threads = std::max(1, total / workers);
-  return real_macro_model(spec.ucs, spec.brazilian, lab);
+  dem::lab::LabSettings lab_ucs = spec.lab_ucs, lab_brazilian = spec.lab_brazilian;
+  lab_ucs.threads = lab_brazilian.threads = std::max(1, total / workers);
+  return real_macro_model(spec.ucs, lab_ucs, spec.brazilian, lab_brazilian);
 }
 
 CalibrationOptions calibration_options(dem::store::ResultsDb& db, int workers, const CommonOptions& o) {
@@ -134,6 +158,7 @@ int main(int argc, char** argv) {
   try {
     CalibrationSpec spec = load_spec(o.targets);
     apply_overrides(spec, o);
+    if (o.model == "dem") apply_converged(spec, o);
     if (!comparing && !algorithm.empty()) spec.algorithm.name = algorithm_from_name(algorithm, "--algorithm");
     const std::vector<Algorithm> list = comparing ? parse_algorithms(algorithms) : std::vector<Algorithm>{};
 

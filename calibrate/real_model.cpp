@@ -37,12 +37,13 @@ void common_values(const lab::LabOutcome& o, TestOutcome& out) {
 }  // namespace
 
 
-MacroModel real_macro_model(const lab::UcsSpec& ucs, const lab::BrazilianSpec& brazilian,
-                            const lab::LabSettings& lab) {
+MacroModel real_macro_model(const lab::UcsSpec& ucs, const lab::LabSettings& lab_ucs,
+                            const lab::BrazilianSpec& brazilian, const lab::LabSettings& lab_brazilian) {
   MacroModel m;
   m.id = "dem";
-  m.run = [ucs, brazilian, lab](LabTest test, const lab::MicroParams& p, std::uint64_t seed) {
+  m.run = [ucs, lab_ucs, brazilian, lab_brazilian](LabTest test, const lab::MicroParams& p, std::uint64_t seed) {
     TestOutcome out;
+    const lab::LabSettings& lab = test == LabTest::uniaxial ? lab_ucs : lab_brazilian;
     out.threads = lab.threads;
     if (test == LabTest::uniaxial) {
       const lab::UcsResult r = lab::run_ucs(p, ucs, lab, seed);

@@ -10,7 +10,7 @@ namespace dem::calibrate {
 
 // Model id "dem". lab.threads is the OpenMP thread count inside each run (the calibration runs
 // several tests at once; see --threads).
-MacroModel real_macro_model(const lab::UcsSpec& ucs, const lab::BrazilianSpec& brazilian,
-                            const lab::LabSettings& lab);
+MacroModel real_macro_model(const lab::UcsSpec& ucs, const lab::LabSettings& lab_ucs,
+                            const lab::BrazilianSpec& brazilian, const lab::LabSettings& lab_brazilian);
 
 }  // namespace dem::calibrate

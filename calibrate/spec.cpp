@@ -6,6 +6,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "calibrate/json_fields.hpp"
 #include "core/errors.hpp"
@@ -167,33 +168,51 @@ std::vector<FreeParameter> parse_free(const json& j, const json& fixed, const la
   return out;
 }
 
+// A sample must be at least 10 mean diameters across (checked again after converged settings).
+void check_sample_sizes(const CalibrationSpec& s) {
+  const auto check = [](double length, double d_mean, const std::string& path) {
+    require(length >= 10 * d_mean, path,
+            "a length of at least 10 mean diameters (" + show(10 * d_mean) + " m at d_mean " + show(d_mean) + " m)",
+            length);
+  };
+  check(s.ucs.width, s.ucs.sizes.d_mean, "samples.ucs.width");
+  check(s.ucs.height, s.ucs.sizes.d_mean, "samples.ucs.height");
+  check(s.brazilian.diameter, s.brazilian.sizes.d_mean, "samples.brazilian.diameter");
+}
+
+double parse_d_mean(const ObjectReader& r, double fallback) {
+  const double d = r.number("d_mean", fallback);
+  require(d > 0 && d < 1, r.path("d_mean"), "a mean particle diameter in (0, 1) m", d);
+  return d;
+}
+
+// d_mean may be given for both samples ("samples.d_mean") or for one ("samples.ucs.d_mean");
+// left open, it comes from the converged resolution (apply_converged_settings) or the 1 mm default.
 void parse_samples(const json& j, CalibrationSpec& s) {
   ObjectReader r(j, "samples", {"ucs", "brazilian", "d_mean", "size_ratio", "void_ratio"});
   lab::SizeDistribution sizes = s.ucs.sizes;
-  sizes.d_mean = r.number("d_mean", sizes.d_mean);
-  require(sizes.d_mean > 0 && sizes.d_mean < 1, r.path("d_mean"), "a mean particle diameter in (0, 1) m",
-          sizes.d_mean);
+  sizes.d_mean = parse_d_mean(r, sizes.d_mean);
+  s.given_ucs.d_mean = s.given_brazilian.d_mean = r.has("d_mean");
   sizes.size_ratio = r.number("size_ratio", sizes.size_ratio);
   require(sizes.size_ratio >= 1 && sizes.size_ratio <= 10, r.path("size_ratio"), "D_max / D_min in [1, 10]",
           sizes.size_ratio);
   double void_ratio = r.number("void_ratio", s.ucs.void_ratio);
   require(void_ratio > 0 && void_ratio < 1, r.path("void_ratio"), "a planar void ratio in (0, 1)", void_ratio);
-  const double min_size = 10 * sizes.d_mean;
-  const std::string size_rule = "a length of at least 10 mean diameters (" + show(min_size) + " m)";
-  if (r.has("ucs")) {
-    ObjectReader u(r.at("ucs"), r.path("ucs"), {"width", "height"});
-    s.ucs.width = u.number("width", s.ucs.width);
-    s.ucs.height = u.number("height", s.ucs.height);
-    require(s.ucs.width >= min_size, u.path("width"), size_rule, s.ucs.width);
-    require(s.ucs.height >= min_size, u.path("height"), size_rule, s.ucs.height);
-  }
-  if (r.has("brazilian")) {
-    ObjectReader b(r.at("brazilian"), r.path("brazilian"), {"diameter"});
-    s.brazilian.diameter = b.number("diameter", s.brazilian.diameter);
-    require(s.brazilian.diameter >= min_size, b.path("diameter"), size_rule, s.brazilian.diameter);
-  }
   s.ucs.sizes = s.brazilian.sizes = sizes;
   s.ucs.void_ratio = s.brazilian.void_ratio = void_ratio;
+  if (r.has("ucs")) {
+    ObjectReader u(r.at("ucs"), r.path("ucs"), {"width", "height", "d_mean"});
+    s.ucs.width = u.number("width", s.ucs.width);
+    s.ucs.height = u.number("height", s.ucs.height);
+    s.ucs.sizes.d_mean = parse_d_mean(u, s.ucs.sizes.d_mean);
+    s.given_ucs.d_mean = s.given_ucs.d_mean || u.has("d_mean");
+  }
+  if (r.has("brazilian")) {
+    ObjectReader b(r.at("brazilian"), r.path("brazilian"), {"diameter", "d_mean"});
+    s.brazilian.diameter = b.number("diameter", s.brazilian.diameter);
+    s.brazilian.sizes.d_mean = parse_d_mean(b, s.brazilian.sizes.d_mean);
+    s.given_brazilian.d_mean = s.given_brazilian.d_mean || b.has("d_mean");
+  }
 }
 
 std::vector<std::uint64_t> parse_seeds(const json& j) {
@@ -217,19 +236,30 @@ std::vector<std::uint64_t> parse_seeds(const json& j) {
   return out;
 }
 
-void parse_lab(const json& j, lab::LabSettings& lab) {
-  ObjectReader r(j, "lab",
-                 {"dt_factor", "damping", "loading_speed", "stop_fraction", "bond_gap", "max_strain", "record_every",
-                  "cache_dir"});
+// The knobs a convergence study chooses; the "lab" section and its "ucs" / "brazilian" objects
+// may set them.
+void parse_test_knobs(const ObjectReader& r, lab::LabSettings& lab, lab::GivenLabFields& given) {
   lab.dt_factor = r.number("dt_factor", lab.dt_factor);
-  require(lab.dt_factor > 0 && lab.dt_factor <= 0.7, r.path("dt_factor"), "a share of the critical time step in (0, 0.7] (damped packings fail from 0.82)",
-          lab.dt_factor);
+  require(lab.dt_factor > 0 && lab.dt_factor <= 0.7, r.path("dt_factor"),
+          "a share of the critical time step in (0, 0.7] (damped packings fail from 0.82)", lab.dt_factor);
   lab.local_damping = r.number("damping", lab.local_damping);
   require(lab.local_damping >= 0 && lab.local_damping < 1, r.path("damping"), "a local damping in [0, 1)",
           lab.local_damping);
   lab.loading_speed = r.number("loading_speed", lab.loading_speed);
   require(lab.loading_speed > 0 && lab.loading_speed <= 100, r.path("loading_speed"), "a platen speed in (0, 100] m/s",
           lab.loading_speed);
+  given.dt_factor = given.dt_factor || r.has("dt_factor");
+  given.local_damping = given.local_damping || r.has("damping");
+  given.loading_speed = given.loading_speed || r.has("loading_speed");
+}
+
+void parse_lab(const json& j, CalibrationSpec& s) {
+  ObjectReader r(j, "lab",
+                 {"dt_factor", "damping", "loading_speed", "stop_fraction", "bond_gap", "max_strain", "record_every",
+                  "cache_dir", "ucs", "brazilian"});
+  lab::LabSettings lab = s.lab_ucs;
+  lab::GivenLabFields given;
+  parse_test_knobs(r, lab, given);
   lab.stop_fraction = r.number("stop_fraction", lab.stop_fraction);
   require(lab.stop_fraction > 0 && lab.stop_fraction < 1, r.path("stop_fraction"),
           "a share of the peak stress in (0, 1)", lab.stop_fraction);
@@ -244,6 +274,17 @@ void parse_lab(const json& j, lab::LabSettings& lab) {
           static_cast<double>(every));
   lab.record_every = static_cast<int>(every);
   lab.cache_dir = r.string("cache_dir", lab.cache_dir);
+  s.lab_ucs = s.lab_brazilian = lab;
+  const bool d_ucs = s.given_ucs.d_mean, d_brazilian = s.given_brazilian.d_mean;
+  s.given_ucs = s.given_brazilian = given;
+  s.given_ucs.d_mean = d_ucs;
+  s.given_brazilian.d_mean = d_brazilian;
+  for (auto [key, test, test_given] : {std::tuple{"ucs", &s.lab_ucs, &s.given_ucs},
+                                       std::tuple{"brazilian", &s.lab_brazilian, &s.given_brazilian}}) {
+    if (!r.has(key)) continue;
+    ObjectReader t(r.at(key), r.path(key), {"dt_factor", "damping", "loading_speed"});
+    parse_test_knobs(t, *test, *test_given);
+  }
 }
 
 void parse_algorithm(const json& j, AlgorithmSpec& a) {
@@ -273,6 +314,7 @@ void parse_algorithm(const json& j, AlgorithmSpec& a) {
 std::vector<ScalingGroup> default_groups(const std::vector<FreeParameter>& free) {
   const std::vector<std::pair<Property, std::vector<std::string>>> defaults = {
       {Property::E, {"kn", "ks", "bond_modulus"}},
+      {Property::nu, {"ks"}},
       {Property::ucs, {"bond_compressive_strength"}},
       {Property::tensile, {"bond_tensile_strength"}}};
   std::vector<ScalingGroup> out;
@@ -312,7 +354,14 @@ void parse_scaling(const json& j, const std::vector<FreeParameter>& free, Scalin
         for (const auto& f : free) names += (names.empty() ? "" : ", ") + f.name;
         fail(item, "'" + n + "' is not a free parameter (free: " + names + ")");
       }
-      if (!used.insert(n).second) fail(item, "'" + n + "' is in two scaling groups");
+      if (p == Property::nu) {
+        // The Poisson rule changes the ratio ks/kn (calibration.cpp: scaled_start), on top of the
+        // E group's common factor, so it may name a stiffness the E group also holds.
+        if (n != "ks" && n != "kn") fail(item, "the nu group turns the ratio ks/kn: it may hold ks or kn, not '" + n + "'");
+        if (!group.parameters.empty()) fail(item, "the nu group holds one stiffness (ks or kn)");
+      } else if (!used.insert(n).second) {
+        fail(item, "'" + n + "' is in two scaling groups");
+      }
       group.parameters.push_back(n);
     }
     if (!group.parameters.empty()) s.groups.push_back(group);
@@ -347,7 +396,8 @@ CalibrationSpec parse_spec(const json& j) {
   for (const auto& f : s.free) lab::set_param(s.base, f.name, f.start);
   if (r.has("samples")) parse_samples(r.at("samples"), s);
   if (r.has("seeds")) s.seeds = parse_seeds(r.at("seeds"));
-  if (r.has("lab")) parse_lab(r.at("lab"), s.lab);
+  if (r.has("lab")) parse_lab(r.at("lab"), s);
+  check_sample_sizes(s);
   if (r.has("algorithm")) parse_algorithm(r.at("algorithm"), s.algorithm);
   s.scaling.groups = default_groups(s.free);
   if (r.has("scaling_start")) parse_scaling(r.at("scaling_start"), s.free, s.scaling);
@@ -371,6 +421,34 @@ CalibrationSpec load_spec(const std::string& path) {
   }
 }
 
+namespace {
+json test_knobs_json(const lab::LabSettings& lab) {
+  return {{"dt_factor", lab.dt_factor}, {"damping", lab.local_damping}, {"loading_speed", lab.loading_speed}};
+}
+}  // namespace
+
+std::vector<std::string> apply_converged_settings(CalibrationSpec& s,
+                                                  const std::optional<lab::ConvergedSettings>& ucs,
+                                                  const std::optional<lab::ConvergedSettings>& brazilian) {
+  std::vector<std::string> lines;
+  const auto apply = [&](const char* test, const std::optional<lab::ConvergedSettings>& c, double gauge,
+                         double side, const lab::GivenLabFields& given, lab::LabSettings& lab, double& d_mean) {
+    if (!c) {
+      lines.push_back(std::string(test) + ": no converged settings, lab defaults (loading speed " +
+                      show(lab.loading_speed) + " m/s, dt_factor " + show(lab.dt_factor) + ", damping " +
+                      show(lab.local_damping) + ")");
+      return;
+    }
+    for (const auto& line : lab::apply_converged_settings(*c, gauge, side, given, lab, d_mean))
+      lines.push_back(std::string(test) + ": " + line);
+  };
+  apply("ucs", ucs, s.ucs.height, std::min(s.ucs.width, s.ucs.height), s.given_ucs, s.lab_ucs, s.ucs.sizes.d_mean);
+  apply("brazilian", brazilian, s.brazilian.diameter, s.brazilian.diameter, s.given_brazilian, s.lab_brazilian,
+        s.brazilian.sizes.d_mean);
+  check_sample_sizes(s);
+  return lines;
+}
+
 json to_json(const CalibrationSpec& s) {
   json targets = json::object();
   for (Property p : kProperties) {
@@ -388,21 +466,19 @@ json to_json(const CalibrationSpec& s) {
       {"free", free},
       {"fixed", s.fixed},
       {"samples",
-       {{"ucs", {{"width", s.ucs.width}, {"height", s.ucs.height}}},
-        {"brazilian", {{"diameter", s.brazilian.diameter}}},
-        {"d_mean", s.ucs.sizes.d_mean},
+       {{"ucs", {{"width", s.ucs.width}, {"height", s.ucs.height}, {"d_mean", s.ucs.sizes.d_mean}}},
+        {"brazilian", {{"diameter", s.brazilian.diameter}, {"d_mean", s.brazilian.sizes.d_mean}}},
         {"size_ratio", s.ucs.sizes.size_ratio},
         {"void_ratio", s.ucs.void_ratio}}},
       {"seeds", s.seeds},
       {"lab",
-       {{"dt_factor", s.lab.dt_factor},
-        {"damping", s.lab.local_damping},
-        {"loading_speed", s.lab.loading_speed},
-        {"stop_fraction", s.lab.stop_fraction},
-        {"bond_gap", s.lab.bond_gap},
-        {"max_strain", s.lab.max_strain},
-        {"record_every", s.lab.record_every},
-        {"cache_dir", s.lab.cache_dir}}},
+       {{"ucs", test_knobs_json(s.lab_ucs)},
+        {"brazilian", test_knobs_json(s.lab_brazilian)},
+        {"stop_fraction", s.lab_ucs.stop_fraction},
+        {"bond_gap", s.lab_ucs.bond_gap},
+        {"max_strain", s.lab_ucs.max_strain},
+        {"record_every", s.lab_ucs.record_every},
+        {"cache_dir", s.lab_ucs.cache_dir}}},
       {"algorithm",
        {{"name", name(s.algorithm.name)},
         {"local", name(s.algorithm.local)},

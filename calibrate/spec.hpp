@@ -8,11 +8,13 @@
 // starts with the JSON path of the field ("free.kn.min: ...") and says what is allowed.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "lab/converged_settings.hpp"
 #include "lab/lab_test.hpp"
 #include "lab/macro_tests.hpp"
 #include "lab/micro_params.hpp"
@@ -64,8 +66,9 @@ struct AlgorithmSpec {
 };
 
 // Physics-informed start: E scales about linearly with the stiffnesses, each strength with its
-// bond strength. Each round rescales the group's free parameters by target / DEM (clipped to
-// the bounds) and evaluates once more.
+// bond strength, and Poisson's ratio falls as ks/kn rises (kPoissonRatioExponent). Each round
+// rescales the group's free parameters by target / DEM (E and strengths; clipped to the
+// bounds), turns ks/kn for nu, and evaluates once more.
 struct ScalingGroup {
   Property property;
   std::vector<std::string> parameters;  // free parameters
@@ -87,10 +90,14 @@ struct CalibrationSpec {
   std::vector<FreeParameter> free;  // in micro_param_names() order
   lab::MicroParams base;            // Table 1 defaults with the "fixed" overrides; free ones at start
   nlohmann::json fixed = nlohmann::json::object();  // the overrides as given
-  lab::UcsSpec ucs;
-  lab::BrazilianSpec brazilian;
+  lab::UcsSpec ucs;              // its sizes.d_mean is the UCS sample's
+  lab::BrazilianSpec brazilian;  // its sizes.d_mean is the Brazilian disk's
   std::vector<std::uint64_t> seeds = {1, 2, 3};  // packing seeds, the same at every evaluation
-  lab::LabSettings lab;
+  // Per test, since the converged loading rate, step and damping differ between them; the
+  // "lab" section sets both, its "ucs" / "brazilian" objects one.
+  lab::LabSettings lab_ucs, lab_brazilian;
+  // What the file set itself: apply_converged_settings keeps those.
+  lab::GivenLabFields given_ucs, given_brazilian;
   AlgorithmSpec algorithm;
   ScalingStart scaling;
   Budget budget;
@@ -103,6 +110,13 @@ struct CalibrationSpec {
 CalibrationSpec parse_spec(const nlohmann::json& j);
 // Reads a file; InputError "<path>: ..." for unreadable or malformed JSON and every parse_spec error.
 CalibrationSpec load_spec(const std::string& path);
+
+// Sets the lab settings and d_mean the file left open from the converged settings of each test
+// (lab/converged_settings.hpp; absent: the lab defaults stay) and checks the sample sizes again.
+// Returns what was set and why, one line per knob, for the terminal.
+std::vector<std::string> apply_converged_settings(CalibrationSpec& s,
+                                                  const std::optional<lab::ConvergedSettings>& ucs,
+                                                  const std::optional<lab::ConvergedSettings>& brazilian);
 
 // Every field, defaults filled in: parse_spec(to_json(s)) == s.
 nlohmann::json to_json(const CalibrationSpec& s);

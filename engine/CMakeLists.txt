@@ -21,6 +21,7 @@ add_library(dem_engine
   lab/macro_tests.cpp
   lab/echelon_joints.cpp
   lab/direct_shear.cpp
+  lab/converged_settings.cpp
   io/particle_file.cpp
   bench/scene_a.cpp
 )

@@ -290,6 +290,11 @@ Campaign parse_campaign(const nlohmann::json& j, const std::string& source) {
     input_error(ctx, "scene must be \"" + std::string(kScene) + "\" (the only scene of the study), not " + j["scene"].dump());
   if (j.contains("spec")) apply_fields(c.base, j["spec"], "spec", ctx);
   if (j.contains("lab")) apply_fields(c.base, j["lab"], "lab", ctx);
+  const auto sets = [&](const char* group, const char* key) { return j.contains(group) && j[group].contains(key); };
+  c.given.loading_speed = sets("lab", "loading_speed");
+  c.given.dt_factor = sets("lab", "dt_factor");
+  c.given.local_damping = sets("lab", "local_damping");
+  c.given.d_mean = sets("spec", "d_mean");
 
   if (j.contains("parameters")) {
     const auto& p = j["parameters"];
@@ -492,7 +497,20 @@ SweepPlan build_plan(const Campaign& campaign, const SweepRequest& request, cons
   SweepPlan plan;
   plan.campaign_name = campaign.name;
   plan.scale = request.scale.empty() ? campaign.default_scale : request.scale;
-  const Scene base = scaled_scene(campaign, plan.scale);
+  Scene base = scaled_scene(campaign, plan.scale);
+  if (request.converged) {
+    lab::GivenLabFields given = campaign.given;
+    if (!plan.scale.empty() && campaign.scales.at(plan.scale).contains("d_mean")) given.d_mean = true;
+    // Strain rate = shear speed / box height, resolution = particles across the height.
+    plan.settings_notes = lab::apply_converged_settings(*request.converged, base.spec.height,
+                                                        std::min(base.spec.width, base.spec.height), given,
+                                                        base.lab, base.spec.sizes.d_mean);
+    check_scene(base, "converged settings " + request.converged->source);
+  } else {
+    plan.settings_notes.push_back("no converged settings: loading speed " + num(base.lab.loading_speed) +
+                                  " m/s, dt_factor " + num(base.lab.dt_factor) + ", damping " +
+                                  num(base.lab.local_damping) + " as in the campaign or the lab defaults");
+  }
 
   ParameterSource source = campaign.parameters;
   if (request.parameters_file) {

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "lab/converged_settings.hpp"
 #include "lab/direct_shear.hpp"
 #include "lab/lab_test.hpp"
 #include "lab/micro_params.hpp"
@@ -82,6 +83,8 @@ struct Campaign {
   std::map<std::string, nlohmann::json> scales;  // name -> object of spec-field overrides
   std::string default_scale;                  // empty: the base scene as is
   std::string source;                         // the file it came from (for messages)
+  lab::GivenLabFields given;                  // lab fields (and spec.d_mean) the file set itself:
+                                              // converged settings do not override them
 };
 
 // Strict reading: unknown fields, wrong types and out-of-range values throw InputError naming
@@ -136,10 +139,14 @@ struct SweepRequest {
   std::vector<Dimension> dimensions;  // from the command line; alpha and seed default to the campaign's
   std::string scale;                  // empty: the campaign's default scale
   std::optional<std::string> parameters_file;  // --parameters
+  // The converged direct shear settings (chosen-shear.json) for what the campaign leaves open;
+  // nothing: the lab defaults. Sweep dimensions still override them per run.
+  std::optional<lab::ConvergedSettings> converged;
 };
 
 struct SweepPlan {
   std::string campaign_name, scale, parameters_source, notice;
+  std::vector<std::string> settings_notes;  // what the converged settings set, and why
   nlohmann::json campaign_spec;       // what identifies the campaign row (ensure_campaign)
   std::vector<Dimension> dimensions;  // in product order: alpha, the others as given, seed
   std::vector<RunPlan> runs;

@@ -60,6 +60,7 @@ std::string fields_table(const Scene& scene, const std::string& scale) {
 struct SweepArgs {
   std::vector<std::string> dims;
   std::string campaign = kDefaultCampaignFile, db = kDefaultDbPath, scale, parameters, cache_dir;
+  std::string converged;  // "": converged/ beside the campaign file; "none": lab defaults
   int jobs = 0;
   bool fields = false, json = false, dry_run = false;
   double stale_after = 60, heartbeat = 5;
@@ -72,8 +73,17 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
   request.dimensions = parse_dimensions(a.dims);
   request.scale = a.scale;
   if (!a.parameters.empty()) request.parameters_file = a.parameters;
+  if (a.converged != "none") {
+    const std::filesystem::path dir = a.converged.empty()
+                                          ? std::filesystem::path(a.campaign).parent_path() / "converged"
+                                          : std::filesystem::path(a.converged);
+    if (!a.converged.empty() && !std::filesystem::is_directory(dir))
+      throw InputError("--converged: '" + a.converged + "' is not a directory (or give none)");
+    request.converged = lab::read_converged_settings(dir, "shear");
+  }
   const SweepPlan plan = build_plan(campaign, request, ctx.code_version, ctx.backend.validate);
   if (!plan.notice.empty()) err << "study: notice: " << plan.notice << "\n";
+  for (const auto& line : plan.settings_notes) err << "study: lab " << line << "\n";
   if (a.stale_after <= a.heartbeat)
     throw InputError("--stale-after (" + std::to_string(a.stale_after) + " s) must be longer than --heartbeat (" +
                      std::to_string(a.heartbeat) + " s)");
@@ -171,6 +181,10 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   sweep->add_option("--heartbeat", sw.heartbeat, "heartbeat period of running runs (s)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  sweep->add_option("--converged", sw.converged,
+                    "directory of chosen-shear.json (`dem converge choose shear`) whose loading rate, time step and "
+                    "damping apply where the campaign sets none (default: converged/ beside the campaign file; "
+                    "none: the lab defaults)");
   sweep->add_option("--cache-dir", sw.cache_dir, "sample cache directory (default: DB_DIR/cache/samples; 'none': no cache)");
 
   std::string db_path = kDefaultDbPath;

@@ -23,7 +23,7 @@ TEST_CASE("a calibration of kn and the bond tensile strength recovers the parame
   settings.loading_speed = 0.1;
   settings.threads = 1;
   settings.cache_dir = dir.file("samples");
-  const MacroModel model = real_macro_model(ucs, brazilian, settings);
+  const MacroModel model = real_macro_model(ucs, settings, brazilian, settings);
 
   // The truth: kn and sigma_t away from Table 1.
   lab::MicroParams truth;

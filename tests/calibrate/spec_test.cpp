@@ -156,6 +156,9 @@ TEST_CASE("each malformed field is rejected with its JSON path and what is allow
       {"scaling group with a parameter that is not free",
        [](json& j) { j["scaling_start"] = {{"groups", {{"E", {"bond_modulus"}}}}}; },
        {"scaling_start.groups.E[0]", "'bond_modulus' is not a free parameter", "kn, friction"}},
+      {"nu scaling group with a strength",
+       [](json& j) { j["scaling_start"] = {{"groups", {{"nu", {"friction"}}}}}; },
+       {"scaling_start.groups.nu[0]", "ratio ks/kn", "ks or kn"}},
       {"scaling rounds out of range", [](json& j) { j["scaling_start"] = {{"rounds", 9}}; },
        {"scaling_start.rounds", "[0, 5]"}},
       {"zero evaluation budget", [](json& j) { j["budget"] = {{"max_evaluations", 0}}; },
@@ -187,4 +190,68 @@ TEST_CASE("algorithm and property names round-trip", "[calibrate][spec]") {
     CHECK(algorithm_from_name(name(a), "x") == a);
   for (Property p : kProperties) CHECK(property_from_name(name(p), "x") == p);
   CHECK_THROWS_WITH(algorithm_from_name("bobyqa", "--algorithm"), Contains("--algorithm") && Contains("LN_BOBYQA"));
+}
+
+namespace {
+
+dem::lab::ConvergedSettings converged(const std::string& test, double strain_rate, double dt, double damping,
+                                      double across) {
+  const json k = {{"value", 1}, {"reference", 1}, {"error", 0.01}, {"cost_ratio", 2}};
+  return dem::lab::converged_settings_from_json(
+      {{"scene", test}, {"tolerance", 0.02}, {"strain_rate", strain_rate}, {"dt_factor", dt},
+       {"local_damping", damping}, {"particles_across", across},
+       {"knobs", {{"loading_rate", k}, {"dt_factor", k}, {"damping", k}, {"resolution", k}}}},
+      "chosen-" + test + ".json");
+}
+
+}  // namespace
+
+TEST_CASE("converged settings apply per test, from each specimen's gauge and width", "[calibrate][spec]") {
+  CalibrationSpec s = calibrate_test::shipped_spec();  // 5 x 10 cm UCS, 5 cm disk, lab knobs left open
+  CHECK_FALSE(s.given_ucs.loading_speed);
+  CHECK_FALSE(s.given_brazilian.d_mean);
+  const auto lines = apply_converged_settings(s, converged("ucs", 0.5, 0.5, 0.5, 50),
+                                              converged("brazilian", 1.0, 0.4, 0.6, 40));
+  CHECK(s.lab_ucs.loading_speed == Approx(0.5 * 0.10));       // strain rate x UCS height
+  CHECK(s.lab_brazilian.loading_speed == Approx(1.0 * 0.05));  // strain rate x disk diameter
+  CHECK(s.lab_ucs.dt_factor == 0.5);
+  CHECK(s.lab_brazilian.dt_factor == 0.4);
+  CHECK(s.lab_ucs.local_damping == 0.5);
+  CHECK(s.lab_brazilian.local_damping == 0.6);
+  CHECK(s.ucs.sizes.d_mean == Approx(0.05 / 50));
+  CHECK(s.brazilian.sizes.d_mean == Approx(0.05 / 40));
+  CHECK(lines.size() == 8);
+  // The applied settings are part of what identifies the calibration, and survive to_json.
+  const CalibrationSpec back = parse_spec(to_json(s));
+  CHECK(back.lab_brazilian.local_damping == 0.6);
+  CHECK(back.brazilian.sizes.d_mean == Approx(0.05 / 40));
+  CHECK(identity_json(s) != identity_json(calibrate_test::shipped_spec()));
+}
+
+TEST_CASE("lab knobs and d_mean the spec gives are kept over the converged settings", "[calibrate][spec]") {
+  json j = to_json(calibrate_test::shipped_spec());
+  j["lab"] = {{"damping", 0.7}, {"brazilian", {{"loading_speed", 0.01}}}};
+  j["samples"] = {{"ucs", {{"width", 0.05}, {"height", 0.1}, {"d_mean", 0.002}}}, {"brazilian", {{"diameter", 0.05}}}};
+  CalibrationSpec s = parse_spec(j);
+  CHECK(s.given_ucs.local_damping);
+  CHECK(s.given_brazilian.loading_speed);
+  CHECK_FALSE(s.given_ucs.loading_speed);
+  apply_converged_settings(s, converged("ucs", 0.5, 0.5, 0.5, 50), converged("brazilian", 1.0, 0.5, 0.6, 50));
+  CHECK(s.lab_ucs.local_damping == 0.7);
+  CHECK(s.lab_brazilian.local_damping == 0.7);
+  CHECK(s.lab_brazilian.loading_speed == 0.01);
+  CHECK(s.lab_ucs.loading_speed == Approx(0.05));
+  CHECK(s.ucs.sizes.d_mean == 0.002);
+  CHECK(s.brazilian.sizes.d_mean == Approx(0.001));
+  // Without converged settings nothing changes but a line that says so.
+  CalibrationSpec plain = parse_spec(j);
+  const auto lines = apply_converged_settings(plain, std::nullopt, std::nullopt);
+  CHECK(plain.lab_ucs.dt_factor == dem::lab::LabSettings{}.dt_factor);
+  CHECK_THAT(lines.at(0), Contains("no converged settings"));
+}
+
+TEST_CASE("a converged resolution too coarse for a small sample is refused naming the sample", "[calibrate][spec]") {
+  CalibrationSpec s = calibrate_test::shipped_spec();
+  CHECK_THROWS_WITH(apply_converged_settings(s, converged("ucs", 0.5, 0.5, 0.5, 5), std::nullopt),
+                    Contains("samples.ucs.width") && Contains("10 mean diameters"));
 }

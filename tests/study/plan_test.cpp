@@ -273,3 +273,58 @@ TEST_CASE("a finished direct shear test becomes outcomes, series against displac
   CHECK(std::isnan(rec2.events[0].displacement));
   CHECK(rec2.wall_s == 99);
 }
+
+namespace {
+
+// chosen-shear.json with data for the loading rate and the time step: 0.35 /s and 0.5.
+dem::lab::ConvergedSettings converged_shear() {
+  const nlohmann::json k = {{"value", 1}, {"reference", 1}, {"error", 0.01}, {"cost_ratio", 2}};
+  return dem::lab::converged_settings_from_json(
+      {{"scene", "shear"}, {"tolerance", 0.02}, {"strain_rate", 0.35}, {"dt_factor", 0.5},
+       {"local_damping", 0.7}, {"particles_across", 36}, {"knobs", {{"loading_rate", k}, {"dt_factor", k}}}},
+      "chosen-shear.json");
+}
+
+}  // namespace
+
+TEST_CASE("converged settings set the shear speed from the box height, unless the campaign or a sweep sets it",
+          "[study][plan]") {
+  SweepRequest r = request({"alpha=0"}, "paper");
+  r.converged = converged_shear();
+  const auto plan = build_plan(parse_campaign(small_campaign_json()), r, "test");
+  REQUIRE(plan.runs.size() == 3);
+  // 0.35 /s x 0.131 m; the time step from the file; damping and d_mean without data: defaults.
+  CHECK(plan.runs[0].setup.lab.loading_speed == Approx(0.35 * 0.131));
+  CHECK(plan.runs[0].setup.lab.dt_factor == 0.5);
+  CHECK(plan.runs[0].setup.lab.local_damping == dem::lab::LabSettings{}.local_damping);
+  CHECK(plan.runs[0].setup.spec.sizes.d_mean == dem::lab::SizeDistribution{}.d_mean);
+  REQUIRE(plan.settings_notes.size() == 2);
+  CHECK_THAT(plan.settings_notes[0], Contains("strain rate 0.35"));
+  // The quick box is 3.6 cm high: the same strain rate is a slower wall.
+  r.scale = "quick";
+  CHECK(build_plan(parse_campaign(small_campaign_json()), r, "test").runs[0].setup.lab.loading_speed ==
+        Approx(0.35 * 0.036));
+
+  nlohmann::json j = small_campaign_json();
+  j["lab"]["loading_speed"] = 0.05;  // the campaign's own speed wins
+  const auto own = build_plan(parse_campaign(j), r, "test");
+  CHECK(own.runs[0].setup.lab.loading_speed == 0.05);
+  CHECK(own.runs[0].setup.lab.dt_factor == 0.5);
+  CHECK_THAT(own.settings_notes[0], Contains("as given"));
+
+  r.dimensions = parse_dimensions({"alpha=0", "loading_speed=0.02,0.04"});  // a swept speed wins too
+  const auto swept = build_plan(parse_campaign(small_campaign_json()), r, "test");
+  CHECK(swept.runs[0].setup.lab.loading_speed == 0.02);
+  CHECK(swept.runs[3].setup.lab.loading_speed == 0.04);
+}
+
+TEST_CASE("converged settings change the run key; without them the plan says the defaults are used",
+          "[study][plan][key]") {
+  const auto c = parse_campaign(small_campaign_json());
+  SweepRequest r = request({"alpha=0", "seed=1"});
+  const auto plain = build_plan(c, r, "test");
+  CHECK_THAT(plain.settings_notes.at(0), Contains("no converged settings"));
+  r.converged = converged_shear();
+  const auto converged = build_plan(c, r, "test");
+  CHECK(converged.runs[0].run_key != plain.runs[0].run_key);
+}

@@ -1,0 +1,130 @@
+#include "lab/converged_settings.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include "core/errors.hpp"
+
+namespace dem::lab {
+
+namespace {
+
+const char* const kKnobs[] = {"loading_rate", "dt_factor", "damping", "resolution"};
+
+double number_at(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  if (!j.contains(key) || !j[key].is_number())
+    throw InputError(where + ": '" + key + "' is missing or not a number");
+  const double v = j[key].get<double>();
+  if (!std::isfinite(v)) throw InputError(where + ": '" + key + "' is not finite");
+  return v;
+}
+
+std::string pct(double x) { return format_number(100 * x, 2) + "%"; }
+
+}  // namespace
+
+ConvergedSettings converged_settings_from_json(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object()) throw InputError(source + ": expected a JSON object (chosen settings of `dem converge choose`)");
+  ConvergedSettings c;
+  c.source = source;
+  if (!j.contains("scene") || !j["scene"].is_string()) throw InputError(source + ": 'scene' is missing");
+  c.test = j["scene"].get<std::string>();
+  c.tolerance = number_at(j, "tolerance", source);
+  const nlohmann::json knobs = j.value("knobs", nlohmann::json::object());
+  if (!knobs.is_object()) throw InputError(source + ": 'knobs' must be an object");
+  for (const auto& [name, k] : knobs.items()) {
+    if (std::find(std::begin(kKnobs), std::end(kKnobs), name) == std::end(kKnobs))
+      throw InputError(source + ": knobs." + name + ": unknown knob (known: loading_rate, dt_factor, damping, resolution)");
+    const std::string where = source + ": knobs." + name;
+    c.knobs.emplace_back(name, ConvergedKnob{number_at(k, "value", where), number_at(k, "reference", where),
+                                             number_at(k, "error", where), number_at(k, "cost_ratio", where)});
+  }
+  const auto require_range = [&](const std::string& key, double v, bool ok, const std::string& allowed) {
+    require_field(ok, source, key, v, allowed);
+    return v;
+  };
+  for (const auto& [name, k] : c.knobs) {
+    (void)k;
+    if (name == "loading_rate") {
+      const double r = number_at(j, "strain_rate", source);
+      c.strain_rate = require_range("strain_rate", r, r > 0 && r <= 1e3, "a strain rate in (0, 1000] 1/s");
+    } else if (name == "dt_factor") {
+      const double f = number_at(j, "dt_factor", source);
+      c.dt_factor = require_range("dt_factor", f, f > 0 && f <= 0.7, "a share of the critical step in (0, 0.7]");
+    } else if (name == "damping") {
+      const double a = number_at(j, "local_damping", source);
+      c.local_damping = require_range("local_damping", a, a >= 0 && a < 1, "a local damping in [0, 1)");
+    } else {
+      const double n = number_at(j, "particles_across", source);
+      c.particles_across = require_range("particles_across", n, n >= 5 && n <= 1e4, "a particle count in [5, 1e4]");
+    }
+  }
+  return c;
+}
+
+std::optional<ConvergedSettings> read_converged_settings(const std::filesystem::path& dir, const std::string& test) {
+  const std::filesystem::path path = dir / ("chosen-" + test + ".json");
+  if (!std::filesystem::exists(path)) return std::nullopt;
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string() + ": cannot be read");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path.string() + ": not valid JSON: " + e.what());
+  }
+  ConvergedSettings c = converged_settings_from_json(j, path.string());
+  if (c.test != test) throw InputError(path.string() + ": holds the settings of '" + c.test + "', not '" + test + "'");
+  return c;
+}
+
+std::vector<std::string> apply_converged_settings(const ConvergedSettings& c, double gauge, double smaller_side,
+                                                  const GivenLabFields& given, LabSettings& lab, double& d_mean) {
+  std::vector<std::string> lines;
+  const auto knob_why = [&](const std::string& name) {
+    for (const auto& [n, k] : c.knobs)
+      if (n == name)
+        return k.value == k.reference
+                   ? "the reference itself, nothing cheaper within " + pct(c.tolerance)
+                   : pct(k.error) + " from the reference " + format_number(k.reference, 4) + " at " +
+                         format_number(k.cost_ratio, 3) + "x fewer particle-steps";
+    return std::string();
+  };
+  const auto report = [&](const std::string& what, bool kept, const std::string& value, const std::string& name,
+                          const std::string& remark = "") {
+    lines.push_back(what + " " + value + (kept ? " as given" : "") + " (converged: " + knob_why(name) + ")" + remark);
+  };
+  if (c.strain_rate) {
+    const double speed = *c.strain_rate * gauge;
+    if (!given.loading_speed) lab.loading_speed = speed;
+    report("loading speed", given.loading_speed,
+           given.loading_speed ? format_number(lab.loading_speed, 4) + " m/s (converged " + format_number(speed, 4) + ")"
+                               : format_number(speed, 4) + " m/s = strain rate " + format_number(*c.strain_rate, 4) +
+                                     " /s x " + format_number(gauge, 4) + " m",
+           "loading_rate");
+  }
+  if (c.dt_factor) {
+    if (!given.dt_factor) lab.dt_factor = *c.dt_factor;
+    report("dt_factor", given.dt_factor, format_number(lab.dt_factor, 3), "dt_factor");
+  }
+  if (c.local_damping) {
+    if (!given.local_damping) lab.local_damping = *c.local_damping;
+    report("damping", given.local_damping, format_number(lab.local_damping, 3), "damping");
+  }
+  if (c.particles_across) {
+    const double d = smaller_side / *c.particles_across;
+    if (!given.d_mean) d_mean = d;
+    const double across = smaller_side / d_mean;
+    const std::string value = "d_mean " + format_number(d_mean * 1e3, 4) + " mm = " + format_number(across, 3) +
+                              " across " + format_number(smaller_side, 4) + " m";
+    const bool coarser = across < *c.particles_across * (1 - 1e-9);
+    report("resolution", given.d_mean, value, "resolution",
+           coarser ? "; coarser than the converged " + format_number(*c.particles_across, 3) +
+                         " across: expect a resolution error"
+                   : "");
+  }
+  return lines;
+}
+
+}  // namespace dem::lab
