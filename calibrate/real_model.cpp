@@ -29,6 +29,8 @@ void common_values(const lab::LabOutcome& o, TestOutcome& out) {
   out.values["locked_in_stress"] = o.locked_in_stress;
   out.values["bonds"] = static_cast<double>(o.bonds);
   out.values["failures_total"] = static_cast<double>(o.failures.size());
+  out.values["inertial_number"] = o.inertial_number;
+  out.values["quasi_static"] = o.warnings.empty() ? 1.0 : 0.0;
   out.wall_s = o.wall_s;
   out.particles = o.particles;
   out.steps = o.steps;

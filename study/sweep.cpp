@@ -262,6 +262,8 @@ store::RunResult to_run_result(const lab::DirectShearResult& r, int threads, dou
                   {"cst_ratio", r.cst_ratio},
                   {"axis_share", r.axis_share},
                   {"axis_band", r.axis_band},
+                  {"inertial_number", r.inertial_number},
+                  {"quasi_static", r.warnings.empty() ? 1.0 : 0.0},
                   {"wall_s", out.wall_s},
                   {"particles", static_cast<double>(r.particles)},
                   {"bonds", static_cast<double>(r.bonds)},

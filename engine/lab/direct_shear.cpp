@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "converge/quasi_static.hpp"
 #include "core/errors.hpp"
 #include "lab/echelon_joints.hpp"
 #include "lab/platen_loading.hpp"
@@ -187,6 +188,11 @@ DirectShearResult run_direct_shear(const MicroParams& params, const DirectShearS
   const double total = static_cast<double>(r.final_failures.total());
   r.cst_ratio = total > 0 ? static_cast<double>(r.final_failures.cst) / total : 0.0;
   r.axis_share = r.failures.empty() ? 0.0 : static_cast<double>(on_axis) / static_cast<double>(r.failures.size());
+  // Quasi-static check at the peak (docs/speed-accuracy.md): shear strain rate = speed / height.
+  const auto check = converge::quasi_static_warning(s.loading_speed / spec.height, spec.sizes.d_mean, p.density,
+                                                    r.peak_stress);
+  r.inertial_number = check.inertial_number;
+  if (!check.quasi_static) r.warnings.push_back(check.message);
   r.steps = sim->step();
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;

@@ -55,6 +55,8 @@ struct DirectShearResult {
   double wall_s = 0;
   std::vector<std::string> artifacts;  // VTK/PNG paths written by the snapshot hook
   std::int64_t joint_particles = 0;  // particles in joint layers
+  double inertial_number = 0;        // (speed / height) * d_mean * sqrt(rho / peak stress)
+  std::vector<std::string> warnings; // e.g. shearing too fast to be quasi-static
 };
 
 using ShearProgress = std::function<void(const ShearPoint&)>;

@@ -1,0 +1,77 @@
+// The direct shear test of jointed rock (paper section 3.2) on a small box: the servo holds the
+// normal stress, the outcomes follow from the recorded curve and failure list as defined, the
+// run stops at the residual stage, and a too-fast shear is flagged by its inertial number.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "lab/direct_shear.hpp"
+
+using namespace dem::lab;
+
+namespace {
+DirectShearSpec small_box() {
+  DirectShearSpec s;
+  s.width = 0.03;
+  s.height = 0.018;
+  s.joint_count = 2;
+  s.joint_length = 0.006;
+  s.residual_window = 0.0006;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("direct shear: servo-held normal stress, outcomes from the curve, stop at the residual stage") {
+  LabSettings lab;
+  lab.loading_speed = 0.05;
+  lab.dt_factor = 0.5;
+  lab.max_strain = 0.2;  // 6 mm: room to reach the residual stage
+  lab.threads = 1;
+  const DirectShearSpec spec = small_box();
+  const MicroParams micro;
+  const DirectShearResult r = run_direct_shear(micro, spec, lab, 1);
+  REQUIRE(r.curve.size() > 20);
+  REQUIRE(r.joint_particles > 0);
+
+  // Peak: the largest recorded shear stress, at its displacement; crack initiation: the stress at
+  // the first point with a failure.
+  double peak = 0, at = 0, first_crack = -1;
+  for (const ShearPoint& p : r.curve) {
+    if (p.shear_stress > peak) { peak = p.shear_stress; at = p.displacement; }
+    if (first_crack < 0 && p.failures.total() > 0) first_crack = p.shear_stress;
+  }
+  CHECK(r.peak_stress == peak);
+  CHECK(r.peak_displacement == at);
+  CHECK(r.crack_init_stress == first_crack);
+  CHECK(r.crack_init_stress <= r.peak_stress);
+  // The run ended past the peak, on a residual below it (the rock bridges were cut).
+  CHECK(r.curve.back().displacement > r.peak_displacement + 2 * spec.residual_window);
+  CHECK(r.residual_stress < r.peak_stress);
+  CHECK(r.curve.back().displacement < lab.max_strain * spec.width);
+
+  // Servo on the top wall: 0.1 MPa within 5% on average while shearing up to the peak.
+  double sum = 0;
+  int n = 0;
+  for (const ShearPoint& p : r.curve)
+    if (p.displacement <= r.peak_displacement) { sum += p.normal_stress; ++n; }
+  REQUIRE(n > 0);
+  CHECK(sum / n == Approx(spec.normal_stress).epsilon(0.05));
+
+  // Failure bookkeeping: the types add up, the CST ratio and the axis share are shares of them.
+  const FailureCounts& f = r.final_failures;
+  CHECK(f.total() >= static_cast<std::int64_t>(r.failures.size()));
+  CHECK(f.total() > 0);
+  CHECK(r.cst_ratio == Approx(static_cast<double>(f.cst) / static_cast<double>(f.total())));
+  std::int64_t on_axis = 0;
+  for (const auto& e : r.failures) on_axis += std::fabs(e.y - 0.5 * spec.height) <= r.axis_band ? 1 : 0;
+  CHECK(r.axis_band == Approx(5 * spec.sizes.d_mean));
+  CHECK(r.axis_share == Approx(static_cast<double>(on_axis) / static_cast<double>(r.failures.size())));
+
+  // Quasi-static check: I = (v / H) d_mean sqrt(rho / peak), computed here independently; at
+  // 0.05 m/s on an 18 mm box (2.8 /s) it is above 1e-4 and the run says so.
+  const double expected = lab.loading_speed / spec.height * spec.sizes.d_mean * std::sqrt(micro.density / r.peak_stress);
+  CHECK(r.inertial_number == Approx(expected).epsilon(1e-12));
+  CHECK(expected > 1e-4);
+  REQUIRE(r.warnings.size() == 1);
+  CHECK(r.warnings[0].find("inertial number") != std::string::npos);
+}
