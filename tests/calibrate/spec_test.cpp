@@ -255,3 +255,21 @@ TEST_CASE("a converged resolution too coarse for a small sample is refused namin
   CHECK_THROWS_WITH(apply_converged_settings(s, converged("ucs", 0.5, 0.5, 0.5, 5), std::nullopt),
                     Contains("samples.ucs.width") && Contains("10 mean diameters"));
 }
+
+TEST_CASE("every shipped targets file parses, and its converged settings apply to its own samples", "[calibrate][spec]") {
+  for (const char* file : {"targets.json", "targets-small.json", "targets-sandstone.json", "demo-targets.json"}) {
+    INFO(file);
+    const std::string dir = std::string(DEM_SOURCE_DIR) + "/campaigns/";
+    CalibrationSpec s = load_spec(dir + file);
+    CHECK(s.dimension() == 5);
+    const auto ucs = dem::lab::read_converged_settings(dir + "converged", "ucs");
+    const auto brazilian = dem::lab::read_converged_settings(dir + "converged", "brazilian");
+    REQUIRE(ucs.has_value());
+    REQUIRE(brazilian.has_value());
+    apply_converged_settings(s, ucs, brazilian);
+    // The shipped converged strain rates are 0.5 /s (UCS) and 1 /s (Brazilian).
+    CHECK(s.lab_ucs.loading_speed == Approx(*ucs->strain_rate * s.ucs.height));
+    CHECK(s.lab_brazilian.loading_speed == Approx(*brazilian->strain_rate * s.brazilian.diameter));
+    CHECK(s.lab_ucs.dt_factor == *ucs->dt_factor);
+  }
+}
