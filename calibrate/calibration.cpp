@@ -242,6 +242,13 @@ class Driver {
 
 }  // namespace
 
+double poisson_exponent(const std::string& parameter) {
+  if (parameter == "shear_stiffness_ratio") return 0.5;
+  if (parameter == "ks") return -0.11;
+  if (parameter == "kn") return 0.11;  // ks/kn falls as kn rises
+  return 0.0;
+}
+
 std::vector<double> scaled_start(const CalibrationSpec& spec, const ParameterSpace& space, const EvaluationRecord& from) {
   lab::MicroParams p = from.params;
   // Each parameter's factors multiply first, then the product is clipped once to the bounds.
@@ -253,11 +260,10 @@ std::vector<double> scaled_start(const CalibrationSpec& spec, const ParameterSpa
   for (const ScalingGroup& g : spec.scaling.groups) {
     // E and strengths: proportional; nu: the ratio ks/kn (kn inversely).
     const bool nu = g.property == Property::nu;
-    const double factor = nu ? std::pow(ratio(g.property), -1.0 / kPoissonRatioExponent) : ratio(g.property);
-    if (!(std::isfinite(factor) && factor > 0)) continue;
     for (const auto& n : g.parameters) {
-      auto it = factors.try_emplace(n, 1.0).first;
-      it->second *= (nu && n == "kn") ? 1.0 / factor : factor;
+      const double factor = nu ? std::pow(ratio(g.property), 1.0 / poisson_exponent(n)) : ratio(g.property);
+      if (!(std::isfinite(factor) && factor > 0)) continue;
+      factors.try_emplace(n, 1.0).first->second *= factor;
     }
   }
   for (const auto& [n, factor] : factors) {

@@ -56,16 +56,21 @@ struct CalibrationResult {
 CalibrationResult run_calibration(const CalibrationSpec& spec, const MacroModel& model,
                                   const CalibrationOptions& options = {});
 
-// Poisson's ratio of the bonded packing against the stiffness ratio: nu ~ (ks/kn)^-0.43. The
-// direction is the lattice result nu = (kn - ks) / (3 kn + ks) of a 2D triangular packing
-// (local slope -0.5 near ks/kn = 0.3); the exponent is measured on this model: nu 0.24 at
-// Table 1's ks/kn = 0.4 and 0.31 at 0.22 (docs/calibration.md).
-inline constexpr double kPoissonRatioExponent = 0.43;
+// How Poisson's ratio of the bonded packing responds to the parameters the nu group may hold,
+// as exponents of local power laws nu ~ value^exponent, measured on this model (3 x 6 and
+// 5 x 10 cm samples, docs/calibration.md): the bond's shear stiffness ratio c_s
+// (K_s^b = K_n^b / c_s) dominates, since bonds carry most of the tangential stiffness:
+// nu 0.258 -> 0.303 -> 0.364 for c_s 1.5 -> 2 -> 3 (exponent 0.45-0.56); the particle ks/kn
+// hardly matters (nu 0.252 -> 0.268 for ks/kn 0.30 -> 0.17, exponent -0.11). The direction
+// is the lattice result nu = (K_n - K_t) / (3 K_n + K_t) of a 2D packing with normal and
+// tangential contact stiffnesses K_n, K_t.
+double poisson_exponent(const std::string& parameter);  // 0 for parameters outside the nu group
 
 // The physics-informed rescaling of one evaluated point: the free parameters of the E and
-// strength groups times target / DEM mean of the group's property; then the nu group's stiffness
-// (ks, or kn inversely) times (DEM / target)^(1 / kPoissonRatioExponent), which moves ks/kn to
-// where the power law puts the target; all clipped to the bounds. Returns the new coordinates.
+// strength groups times target / DEM mean of the group's property; the nu group's parameter
+// times (target / DEM)^(1 / poisson_exponent), which moves it to where the power law puts the
+// target; each parameter's factors multiplied, then clipped to the bounds. Returns the new
+// coordinates.
 std::vector<double> scaled_start(const CalibrationSpec& spec, const ParameterSpace& space,
                                  const EvaluationRecord& from);
 

@@ -23,7 +23,9 @@ lab::MacroProperties fake_properties(const lab::MicroParams& p) {
   const double r_t = p.contact.bond.tensile_strength / 16.6e6;
   lab::MacroProperties m;
   m.youngs_modulus = 0.16e9 * std::pow(r_kn, 0.55) * std::pow(r_eb, 0.45) * std::pow(r_ks / r_kn, 0.08);
-  m.poisson_ratio = 0.26 * std::pow(r_ks / r_kn, -0.30);
+  // nu as the DEM responds (calibration.hpp: poisson_exponent): mostly the bond's c_s.
+  const double r_cs = p.contact.bond.shear_stiffness_ratio / 1.5;
+  m.poisson_ratio = 0.26 * std::pow(r_ks / r_kn, -0.11) * std::pow(r_cs, 0.5);
   m.ucs = 3.1e6 * std::pow(r_c, 0.6) * std::pow(r_t, 0.3) * std::pow(r_kn, 0.05);
   m.tensile_strength = 0.45e6 * std::pow(r_t, 0.85) * std::pow(r_c, 0.1);
   return m;
@@ -37,7 +39,7 @@ double fake_seed_factor(std::uint64_t seed, int property, double noise) {
 
 MacroModel fake_macro_model(FakeModelOptions options) {
   MacroModel m;
-  m.id = "fake-v1";
+  m.id = "fake-v2";
   m.run = [options](LabTest test, const lab::MicroParams& p, std::uint64_t seed) {
     const lab::MacroProperties exact = fake_properties(p);
     TestOutcome out;

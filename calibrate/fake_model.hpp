@@ -5,7 +5,7 @@
 //
 // With r_x = x / (Table 1 value of x):
 //   E       = 0.16 GPa * r_kn^0.55 * r_Eb^0.45 * (r_ks / r_kn)^0.08
-//   nu      = 0.26 * (r_ks / r_kn)^-0.30
+//   nu      = 0.26 * (r_ks / r_kn)^-0.11 * (c_s / 1.5)^0.5   (c_s: bond shear stiffness ratio)
 //   ucs     = 3.1 MPa * r_sigma_c^0.6 * r_sigma_t^0.3 * r_kn^0.05
 //   tensile = 0.45 MPa * r_sigma_t^0.85 * r_sigma_c^0.1
 // times (1 + noise * n(seed, property)), n in [-1, 1]. At Table 1 every property is off its

@@ -314,7 +314,7 @@ void parse_algorithm(const json& j, AlgorithmSpec& a) {
 std::vector<ScalingGroup> default_groups(const std::vector<FreeParameter>& free) {
   const std::vector<std::pair<Property, std::vector<std::string>>> defaults = {
       {Property::E, {"kn", "ks", "bond_modulus"}},
-      {Property::nu, {"ks"}},
+      {Property::nu, {"shear_stiffness_ratio"}},
       {Property::ucs, {"bond_compressive_strength"}},
       {Property::tensile, {"bond_tensile_strength"}}};
   std::vector<ScalingGroup> out;
@@ -355,10 +355,11 @@ void parse_scaling(const json& j, const std::vector<FreeParameter>& free, Scalin
         fail(item, "'" + n + "' is not a free parameter (free: " + names + ")");
       }
       if (p == Property::nu) {
-        // The Poisson rule changes the ratio ks/kn (calibration.cpp: scaled_start), on top of the
-        // E group's common factor, so it may name a stiffness the E group also holds.
-        if (n != "ks" && n != "kn") fail(item, "the nu group turns the ratio ks/kn: it may hold ks or kn, not '" + n + "'");
-        if (!group.parameters.empty()) fail(item, "the nu group holds one stiffness (ks or kn)");
+        // The Poisson rule (calibration.cpp: scaled_start) acts on top of the E group's common
+        // factor, so it may name a stiffness the E group also holds.
+        if (n != "shear_stiffness_ratio" && n != "ks" && n != "kn")
+          fail(item, "the nu group moves Poisson's ratio through shear_stiffness_ratio, ks or kn, not '" + n + "'");
+        if (!group.parameters.empty()) fail(item, "the nu group holds one parameter (shear_stiffness_ratio, ks or kn)");
       } else if (!used.insert(n).second) {
         fail(item, "'" + n + "' is in two scaling groups");
       }

@@ -183,7 +183,7 @@ TEST_CASE("the database holds each evaluation with its parameters, metrics and p
   const auto campaign = db.query("SELECT kind, spec_json FROM campaigns");
   CHECK(campaign.rows[0][0] == "calibration");
   const auto stored = nlohmann::json::parse(campaign.rows[0][1].get<std::string>());
-  CHECK(stored.at("model") == "fake-v1");
+  CHECK(stored.at("model") == "fake-v2");
   CHECK(stored.at("calibration").at("name") == "calcarenite-table2");
 }
 

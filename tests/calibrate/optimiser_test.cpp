@@ -82,20 +82,21 @@ TEST_CASE("the physics-informed start rescales stiffnesses by E_target / E and s
   const auto& s0 = r.history[0];
   const auto& s1 = r.history[1];
   const double factor_e = 0.28e9 / s0.mean[0];
-  // nu: ks/kn moves by (nu / nu_target)^(1 / 0.43) on top of E's common factor
-  const double factor_nu = std::pow(s0.mean[1] / 0.30, 1.0 / 0.43);
+  // nu: the bond shear stiffness ratio c_s by (nu_target / nu)^(1 / 0.5), nu ~ c_s^0.5
+  const double factor_nu = std::pow(0.30 / s0.mean[1], 2.0);
   CHECK_THAT(s1.params.contact.particle.kn, Catch::Matchers::WithinRel(s0.params.contact.particle.kn * factor_e, 1e-11));
-  CHECK_THAT(s1.params.contact.particle.ks,
-             Catch::Matchers::WithinRel(s0.params.contact.particle.ks * factor_e * factor_nu, 1e-11));
+  CHECK_THAT(s1.params.contact.particle.ks, Catch::Matchers::WithinRel(s0.params.contact.particle.ks * factor_e, 1e-11));
+  CHECK_THAT(s1.params.contact.bond.shear_stiffness_ratio,
+             Catch::Matchers::WithinRel(s0.params.contact.bond.shear_stiffness_ratio * factor_nu, 1e-11));
   CHECK_THAT(s1.params.contact.bond.modulus, Catch::Matchers::WithinRel(s0.params.contact.bond.modulus * factor_e, 1e-11));
   CHECK_THAT(s1.params.contact.bond.tensile_strength,
              Catch::Matchers::WithinRel(s0.params.contact.bond.tensile_strength * 0.33e6 / s0.mean[3], 1e-11));
   CHECK_THAT(s1.params.contact.bond.compressive_strength,
              Catch::Matchers::WithinRel(s0.params.contact.bond.compressive_strength * 2.16e6 / s0.mean[2], 1e-11));
-  // E scales with the whole stiffness group and hardly depends on ks/kn in the fake model
-  // (exponent 0.08): within 3% after one round; nu at least halves its error.
-  CHECK(std::fabs(s1.rel_error[0]) < 0.03);
-  CHECK(std::fabs(s1.rel_error[1]) < 0.5 * std::fabs(s0.rel_error[1]));
+  // E scales with the whole stiffness group (ks/kn kept) and the fake nu follows c_s^0.5 as the
+  // rule assumes: both hit after one round.
+  CHECK(std::fabs(s1.rel_error[0]) < 1e-6);
+  CHECK(std::fabs(s1.rel_error[1]) < 1e-6);
   CHECK(s1.objective < 0.1 * s0.objective);
   CHECK(r.result == "budget exhausted");
 }

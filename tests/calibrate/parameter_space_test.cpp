@@ -70,13 +70,15 @@ TEST_CASE("the start coordinates of the shipped spec map back to Table 1", "[cal
   const CalibrationSpec spec = calibrate_test::shipped_spec();
   const ParameterSpace s(spec);
   const auto x = s.start();
-  REQUIRE(x.size() == 5);
+  REQUIRE(x.size() == 6);
   for (double u : x) {
     CHECK(u > 0);
     CHECK(u < 1);
   }
   // bounds are Table 1 x 0.2 .. x 5, so Table 1 sits in the middle of each log range
-  for (double u : x) CHECK_THAT(u, WithinRel(0.5, 1e-9));
+  for (std::size_t k = 0; k < 5; ++k) CHECK_THAT(x[k], WithinRel(0.5, 1e-9));
+  // c_s = 1.5 on the linear range [1, 4]
+  CHECK_THAT(x[5], WithinRel((1.5 - 1.0) / 3.0, 1e-9));
   const auto p = s.to_params(x);
   CHECK_THAT(p.contact.particle.kn, WithinRel(3.0e8, 1e-11));
   CHECK_THAT(p.contact.bond.tensile_strength, WithinRel(16.6e6, 1e-11));

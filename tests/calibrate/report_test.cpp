@@ -60,7 +60,7 @@ TEST_CASE("calibrated.json holds every micro-parameter and the calibration metad
   CHECK(meta.at("achieved").at("tensile").at("within_tolerance") == true);
   CHECK(meta.at("evaluations") == calibrated().history.size());
   CHECK(meta.at("result") == "targets met");
-  CHECK(meta.at("free").size() == 5);
+  CHECK(meta.at("free").size() == 6);
 
   const std::string path = dir.file("out/calibrated.json");
   write_file_atomic(path, j.dump(2));

@@ -33,7 +33,7 @@ std::string error_of(const json& j) {
 
 }  // namespace
 
-TEST_CASE("the shipped campaigns/targets.json holds the Table 2 targets and five log-scaled free parameters",
+TEST_CASE("the shipped campaigns/targets.json holds the Table 2 targets, five log-scaled free parameters and c_s",
           "[calibrate][spec]") {
   const CalibrationSpec s = calibrate_test::shipped_spec();
   CHECK(s.targets[0].value == 0.28e9);
@@ -44,15 +44,17 @@ TEST_CASE("the shipped campaigns/targets.json holds the Table 2 targets and five
     CHECK(t.tolerance == 0.02);
     CHECK(t.weight == 1.0);
   }
-  REQUIRE(s.free.size() == 5);
+  REQUIRE(s.free.size() == 6);
   // coordinate order is the canonical micro_param_names() order
   CHECK(s.free[0].name == "kn");
   CHECK(s.free[1].name == "ks");
   CHECK(s.free[2].name == "bond_modulus");
   CHECK(s.free[3].name == "bond_compressive_strength");
   CHECK(s.free[4].name == "bond_tensile_strength");
+  CHECK(s.free[5].name == "shear_stiffness_ratio");  // sets nu (not in Table 1)
+  CHECK(s.free[5].scale == Scale::linear);
   for (const auto& f : s.free) {
-    CHECK(f.scale == Scale::log);
+    CHECK(f.scale == (f.name == "shear_stiffness_ratio" ? Scale::linear : Scale::log));
     CHECK(f.min < f.start);
     CHECK(f.start < f.max);
   }
@@ -158,7 +160,7 @@ TEST_CASE("each malformed field is rejected with its JSON path and what is allow
        {"scaling_start.groups.E[0]", "'bond_modulus' is not a free parameter", "kn, friction"}},
       {"nu scaling group with a strength",
        [](json& j) { j["scaling_start"] = {{"groups", {{"nu", {"friction"}}}}}; },
-       {"scaling_start.groups.nu[0]", "ratio ks/kn", "ks or kn"}},
+       {"scaling_start.groups.nu[0]", "shear_stiffness_ratio, ks or kn"}},
       {"scaling rounds out of range", [](json& j) { j["scaling_start"] = {{"rounds", 9}}; },
        {"scaling_start.rounds", "[0, 5]"}},
       {"zero evaluation budget", [](json& j) { j["budget"] = {{"max_evaluations", 0}}; },
@@ -261,7 +263,7 @@ TEST_CASE("every shipped targets file parses, and its converged settings apply t
     INFO(file);
     const std::string dir = std::string(DEM_SOURCE_DIR) + "/campaigns/";
     CalibrationSpec s = load_spec(dir + file);
-    CHECK(s.dimension() == 5);
+    CHECK(s.dimension() == 6);
     const auto ucs = dem::lab::read_converged_settings(dir + "converged", "ucs");
     const auto brazilian = dem::lab::read_converged_settings(dir + "converged", "brazilian");
     REQUIRE(ucs.has_value());
