@@ -170,6 +170,9 @@ const std::vector<SceneField>& scene_fields() {
       spec_field("joint_inclination_deg", "deg", -90, true, 90, true,
                  "joint angle from the negative x axis, clockwise positive (paper 45)",
                  [](S& s) -> double& { return s.spec.joint_inclination_deg; }),
+      spec_field("shear_sense", "-", -1, false, 1, false,
+                 "+1: upper half sheared towards +x; -1: towards -x (major principal stress across 45 deg joints)",
+                 [](S& s) -> int& { return s.spec.shear_sense; }, true),
       spec_field("joint_length", "m", 0, true, 5, false, "joint length l",
                  [](S& s) -> double& { return s.spec.joint_length; }),
       spec_field("continuity", "-", 0, true, 10, false, "l / e, e the joint spacing along the shear axis (paper 0.6)",
@@ -220,6 +223,7 @@ void set_scene_field(Scene& scene, const std::string& name, double value, const 
 
 void check_scene(const Scene& scene, const std::string& context) {
   const auto& s = scene.spec;
+  if (s.shear_sense == 0) input_error(context, "shear_sense = 0 is not a sense: allowed +1 or -1");
   const double d_max = s.sizes.d_max();
   const double smallest = std::min(s.width, s.height);
   if (smallest < 10 * d_max)

@@ -113,6 +113,7 @@ nlohmann::json BaseSpec::to_json() const {
                        {"normal_stress", shear.normal_stress},
                        {"joint_count", shear.joint_count},
                        {"joint_inclination_deg", shear.joint_inclination_deg},
+                       {"shear_sense", shear.shear_sense},
                        {"joint_length", shear.joint_length},
                        {"continuity", shear.continuity},
                        {"joint_thickness_dmin", shear.joint_thickness_dmin},

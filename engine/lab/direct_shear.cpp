@@ -22,7 +22,7 @@ void require(bool ok, const std::string& field, double v, const std::string& all
 // lower half, which move towards each other. All frictionless, so that the shear force
 // passes through the rock and the normal walls carry only normal load.
 struct ShearBox {
-  std::size_t top, bottom, upper_left, lower_right;
+  std::size_t top, bottom, upper, lower;  // #1, #4, and the side walls #2, #3 that shear
 };
 
 ShearBox add_shear_box(Simulation& sim, const DirectShearSpec& spec, const MicroParams& p, double max_speed) {
@@ -38,8 +38,12 @@ ShearBox add_shear_box(Simulation& sim, const DirectShearSpec& spec, const Micro
   Wall top = wall("#1 top", {-0.25 * w, h}, {1.25 * w, h});
   top.servo = WallServo{spec.normal_stress, w, max_speed, 0.5};
   box.top = sim.add_wall(top);
-  box.upper_left = sim.add_wall(wall("#2 upper left", {0, 0.5 * h}, {0, 1.5 * h}));
-  box.lower_right = sim.add_wall(wall("#3 lower right", {w, -0.5 * h}, {w, 0.5 * h}));
+  // The side walls push the halves: #2 behind the upper half, #3 behind the lower half.
+  const double upper_x = spec.shear_sense > 0 ? 0.0 : w;
+  box.upper = sim.add_wall(wall(spec.shear_sense > 0 ? "#2 upper left" : "#2 upper right", {upper_x, 0.5 * h},
+                                {upper_x, 1.5 * h}));
+  box.lower = sim.add_wall(wall(spec.shear_sense > 0 ? "#3 lower right" : "#3 lower left", {w - upper_x, -0.5 * h},
+                                {w - upper_x, 0.5 * h}));
   box.bottom = sim.add_wall(wall("#4 bottom", {-0.25 * w, 0}, {1.25 * w, 0}));
   return box;
 }
@@ -67,6 +71,8 @@ void validate(const DirectShearSpec& s) {
           s.joint_inclination_deg, "-90 < i < 90 degrees");
   require(s.joint_length > 0 && s.joint_length < s.width, "joint_length", s.joint_length, "0 < l < width m");
   require(s.continuity > 0 && s.continuity <= 10, "continuity", s.continuity, "0 < l/e <= 10");
+  require(s.shear_sense == 1 || s.shear_sense == -1, "shear_sense", s.shear_sense,
+          "+1 (upper half towards +x) or -1 (towards -x)");
   require(s.joint_thickness_dmin > 0 && s.joint_thickness_dmin <= 20, "joint_thickness_dmin", s.joint_thickness_dmin,
           "0 < thickness <= 20 minimum diameters");
   require(s.axis_band >= 0 && s.axis_band < 0.5 * s.height, "axis_band", s.axis_band, "0 (automatic) <= band < height/2 m");
@@ -125,17 +131,18 @@ DirectShearResult run_direct_shear(const MicroParams& params, const DirectShearS
   const double t_shear = sim->time();
   const std::size_t failures_before = sim->failures().size();
 
-  sim->wall(box.upper_left).velocity = Vec2(0.5 * s.loading_speed, 0);
-  sim->wall(box.lower_right).velocity = Vec2(-0.5 * s.loading_speed, 0);
+  const double sense = spec.shear_sense;
+  sim->wall(box.upper).velocity = Vec2(0.5 * sense * s.loading_speed, 0);
+  sim->wall(box.lower).velocity = Vec2(-0.5 * sense * s.loading_speed, 0);
   const double max_displacement = s.max_strain * spec.width;
   const double w = spec.residual_window;
   bool cracked = false, peak_written = false;
   while (true) {
     sim->advance(s.record_every);
-    const Wall& a = sim->wall(box.upper_left);
-    const Wall& b = sim->wall(box.lower_right);
+    const Wall& a = sim->wall(box.upper);
+    const Wall& b = sim->wall(box.lower);
     ShearPoint pt;
-    pt.displacement = a.displacement.x() - b.displacement.x();
+    pt.displacement = sense * (a.displacement.x() - b.displacement.x());
     pt.shear_stress = 0.5 * (a.normal_force() + b.normal_force()) / (spec.width * L);
     pt.normal_stress = sim->wall(box.top).normal_stress(L);
     pt.dilation = sim->wall(box.top).displacement.y() - dilation0;

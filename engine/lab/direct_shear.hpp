@@ -2,7 +2,7 @@
 // Direct shear test of rock with echelon joints (paper section 3.2, Fig. 3): a bonded sample
 // with unbonded joint layers, a constant normal stress held by servo on the top and bottom
 // walls (#1, #4) and shear by moving the side walls of the upper (#2) and lower (#3) halves
-// relative to each other.
+// relative to each other (shear_sense says which way).
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -27,6 +27,11 @@ struct DirectShearSpec {
   double joint_length = 0.03;        // l (m)
   double continuity = 0.6;           // l / e; the spacing e = l / continuity along the shear axis
   double joint_thickness_dmin = 4;   // joint layer thickness in minimum diameters
+  // Sense of shear: +1 moves the upper half towards +x (wall #2 on its left, #3 on the right of
+  // the lower half), -1 towards -x (#2 on the upper right, #3 on the lower left). With the
+  // paper's 45 deg joints, -1 puts the major principal stress across the joints and the rock
+  // bridges in tension-shear, as the paper describes (docs/study.md).
+  int shear_sense = -1;
   double axis_band = 0.0;            // half-width of the central band for the axis share (0: 5 mean diameters)
   double residual_window = 0.0015;   // m of shear displacement over which the residual must be stable
   double residual_tolerance = 0.05;  // relative change of the mean stress that counts as stable

@@ -75,3 +75,12 @@ TEST_CASE("direct shear: servo-held normal stress, outcomes from the curve, stop
   REQUIRE(r.warnings.size() == 1);
   CHECK(r.warnings[0].find("inertial number") != std::string::npos);
 }
+
+TEST_CASE("direct shear settings out of range are refused naming the field") {
+  DirectShearSpec s = small_box();
+  s.shear_sense = 0;
+  CHECK_THROWS_WITH(validate(s), Catch::Matchers::Contains("shear_sense") && Catch::Matchers::Contains("-1"));
+  s = small_box();
+  s.joint_length = 0.05;  // longer than the box is wide
+  CHECK_THROWS_WITH(validate(s), Catch::Matchers::Contains("joint_length"));
+}
