@@ -122,7 +122,6 @@ void Simulation::rebuild() {
     wk = 0.0;
   }
   damping_work_.resize(p.size(), 0.0);
-  for (auto* v : {&next_x_, &next_y_, &next_vx_, &next_vy_, &next_omega_, &next_theta_}) v->resize(p.size());
   wrap_positions(p, domain_);
   double r_max = 0.0;
   for (double r : p.radius) r_max = std::max(r_max, r);
@@ -250,11 +249,13 @@ namespace {
 // block by block, computes the pairs whose first particle is in the block, then integrates the
 // block's particles while their data are still in cache. A particle's pairs as j come from
 // earlier blocks; where those belong to another thread, the particle waits for the barrier.
-// Positions are read from `cur` and written to `nxt`, so order never matters.
+// The update is in place: a pair (i < j) reads only particles of its own block or later ones,
+// so an integrated particle is never read again in this step, except by another thread's pairs,
+// and exactly those particles are deferred until every pair is done.
 template <bool kMoments, bool kExternal, class Law, class History>
 double fused_blocks(const Law& law, History& history, const PairStepInput& in, PairForces& forces,
                     const PairTopology& pairs, std::vector<PairStepTally>& tallies, const PassInputs& c,
-                    const Kinematics& cur, const Kinematics& nxt, std::size_t n, std::size_t block) {
+                    const Kinematics& state, std::size_t n, std::size_t block) {
   const std::size_t n_blocks = tallies.size();
   double moved = 0.0;
 #pragma omp parallel reduction(max : moved) if (n_blocks > 1)
@@ -273,12 +274,12 @@ double fused_blocks(const Law& law, History& history, const PairStepInput& in, P
         if (u < pairs.j_begin[q + 1] && pairs.i[static_cast<std::size_t>(pairs.j_pairs[u])] < first)
           deferred.push_back(q);
         else
-          moved = std::max(moved, integrate_particle<true, true, true, kMoments, kExternal>(c, q, cur, nxt));
+          moved = std::max(moved, integrate_particle<true, true, true, kMoments, kExternal>(c, q, state, state));
       }
     }
 #pragma omp barrier
     for (std::size_t q : deferred)
-      moved = std::max(moved, integrate_particle<true, true, true, kMoments, kExternal>(c, q, cur, nxt));
+      moved = std::max(moved, integrate_particle<true, true, true, kMoments, kExternal>(c, q, state, state));
   }
   return moved;
 }
@@ -290,23 +291,14 @@ void Simulation::fused_step() {
   block_tallies_.assign((n + kBlock - 1) / kBlock, PairStepTally{});
   const PairStepInput in = pair_input(true);
   const PassInputs c = pass_inputs();
-  const Kinematics cur = Kinematics::of(particles_);
-  const Kinematics nxt{next_x_.data(), next_y_.data(), next_vx_.data(), next_vy_.data(), next_omega_.data(),
-                       next_theta_.data()};
+  const Kinematics state = Kinematics::of(particles_);
   const bool ext = external_.any;
   const double moved = with_law([&](const auto& law, auto& history) {
     using Law = std::decay_t<decltype(law)>;
     constexpr bool kMoments = Law::has_moment;
-    return ext ? fused_blocks<kMoments, true>(law, history, in, pair_forces_, pairs_, block_tallies_, c, cur, nxt, n, kBlock)
-               : fused_blocks<kMoments, false>(law, history, in, pair_forces_, pairs_, block_tallies_, c, cur, nxt, n, kBlock);
+    return ext ? fused_blocks<kMoments, true>(law, history, in, pair_forces_, pairs_, block_tallies_, c, state, n, kBlock)
+               : fused_blocks<kMoments, false>(law, history, in, pair_forces_, pairs_, block_tallies_, c, state, n, kBlock);
   });
-  Particles& p = particles_;
-  p.x.swap(next_x_);
-  p.y.swap(next_y_);
-  p.vx.swap(next_vx_);
-  p.vy.swap(next_vy_);
-  p.omega.swap(next_omega_);
-  p.theta.swap(next_theta_);
   merge_tallies();
   after_drift(moved);
 }

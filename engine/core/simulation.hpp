@@ -132,7 +132,6 @@ class Simulation {
   // Particles are processed in fixed blocks; per-block tallies are merged in block order.
   static constexpr std::size_t kBlock = 256;
   std::vector<PairStepTally> block_tallies_;
-  std::vector<double> next_x_, next_y_, next_vx_, next_vy_, next_omega_, next_theta_;  // fused-step output
   std::vector<double> damping_work_;  // per particle, since the last rebuild
   std::vector<double> x_ref_, y_ref_;
   std::vector<Vec2> wall_ref_;
