@@ -93,14 +93,18 @@ inline double integrate_particle(const PassInputs& c, std::size_t q, const Kinem
     const double* __restrict psh = c.forces->shear.data();
     const double* __restrict pmo = c.forces->moment.data();
     double sx = 0.0, sy = 0.0, ss = 0.0, sm = 0.0;
-    for (std::int32_t k = t.i_begin[q]; k < t.i_begin[q + 1]; ++k) {
+    // Padded slots add zeros at the end of each sum, which leaves it bitwise unchanged.
+    const std::int32_t* __restrict as_i = t.i_slots.data() + q * t.i_width;
+    const std::int32_t* __restrict as_j = t.j_slots.data() + q * t.j_width;
+    for (std::size_t s = 0; s < t.i_width; ++s) {
+      const std::int32_t k = as_i[s];
       sx += pfx[k];
       sy += pfy[k];
       ss += psh[k];
       if constexpr (kMoments) sm += pmo[k];
     }
-    for (std::int32_t u = t.j_begin[q]; u < t.j_begin[q + 1]; ++u) {
-      const std::int32_t k = t.j_pairs[u];
+    for (std::size_t s = 0; s < t.j_width; ++s) {
+      const std::int32_t k = as_j[s];
       sx -= pfx[k];
       sy -= pfy[k];
       ss += psh[k];

@@ -14,23 +14,30 @@ struct PairTopology {
   std::vector<std::int32_t> i_begin;         // pairs of particle p as i: [i_begin[p], i_begin[p+1])
   std::vector<std::int32_t> j_begin;         // pairs of p as j: j_pairs[j_begin[p] .. j_begin[p+1])
   std::vector<std::int32_t> j_pairs;
+  // The same two lists padded to one length per side (the longest), so that the per-particle
+  // gathers run a constant number of iterations (loop exits that vary per particle were
+  // mispredicted). Padding slots hold size(): PairForces keeps a zero entry there.
+  std::size_t i_width = 0, j_width = 0;
+  std::vector<std::int32_t> i_slots;  // pairs of p as i: i_slots[p * i_width ...], ascending
+  std::vector<std::int32_t> j_slots;  // pairs of p as j: j_slots[p * j_width ...], ascending
 
   std::size_t size() const { return i.size(); }
   void clear() {
     i.clear(); j.clear(); image_x.clear(); image_y.clear();
-    i_begin.clear(); j_begin.clear(); j_pairs.clear();
+    i_begin.clear(); j_begin.clear(); j_pairs.clear(); i_slots.clear(); j_slots.clear();
   }
-  // Fills i_begin, j_begin and j_pairs from i and j (counting sort, stable).
+  // Fills i_begin, j_begin, j_pairs and the slots from i and j (counting sort, stable).
   void build_index(std::size_t n_particles);
 };
 
 // Per-pair results of one force evaluation, written once per pair and never scattered:
 // force on i (fx, fy; j gets the opposite), the shear force whose lever arms give the
 // torques (-r_i*shear on i, -r_j*shear on j), and the moment on i (j gets the opposite).
+// Entry n (past the last pair) stays zero: the padding slots of PairTopology point at it.
 struct PairForces {
   std::vector<double> fx, fy, shear, moment;
   void resize(std::size_t n) {
-    fx.assign(n, 0.0); fy.assign(n, 0.0); shear.assign(n, 0.0); moment.assign(n, 0.0);
+    fx.assign(n + 1, 0.0); fy.assign(n + 1, 0.0); shear.assign(n + 1, 0.0); moment.assign(n + 1, 0.0);
   }
 };
 
