@@ -17,7 +17,7 @@ template <bool kGather, bool kFinal, bool kInitial, bool kMoments, bool kExterna
 double range(const PassInputs& c, const Kinematics& s, std::size_t begin, std::size_t end) {
   double moved = 0.0;
   for (std::size_t q = begin; q < end; ++q)
-    moved = std::max(moved, integrate_particle<kGather, kFinal, kInitial, kMoments, kExternal>(c, q, s, s));
+    moved = std::max(moved, integrate_particle<kGather, kFinal, kInitial, kMoments, kExternal>(c, q, s));
   return moved;
 }
 

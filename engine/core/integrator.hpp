@@ -1,11 +1,10 @@
 #pragma once
 // Velocity Verlet (LAMMPS fix nve/sphere, disc) with PFC-style local non-viscous damping.
 // For one particle: gather its pair forces in a fixed order (as i, then as j), add wall and
-// load forces, apply damping, and perform the kicks and the drift the mode asks for. The
-// state is read from one buffer and written to another (or the same one): the fused step
-// (final half kick of step n, first half kick and drift of step n+1) then runs beside the
-// pair loop of later particles, and gives bitwise the same numbers as the two halves run
-// separately in place.
+// load forces, apply damping, and perform the kicks and the drift the mode asks for, in
+// place. The fused step (final half kick of step n, first half kick and drift of step n+1)
+// runs beside the pair loop of later particles, and gives bitwise the same numbers as the two
+// halves run separately.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -45,7 +44,7 @@ struct KickFactors {
   void compute(const Particles& p, double dt);
 };
 
-// The moving state of all particles, as raw arrays (read and written buffers may coincide).
+// The moving state of all particles, as raw arrays.
 struct Kinematics {
   double* x;
   double* y;
@@ -80,39 +79,48 @@ inline double local_damping_force(double a, double f, double v) {
   return v > 0.0 ? -a * std::fabs(f) : (v < 0.0 ? a * std::fabs(f) : 0.0);
 }
 
-// One particle; returns its squared displacement since the last rebuild (0 unless kInitial).
-template <bool kGather, bool kFinal, bool kInitial, bool kMoments, bool kExternal>
-inline double integrate_particle(const PassInputs& c, std::size_t q, const Kinematics& in, const Kinematics& out) {
+// The pair forces on particle q summed in a fixed order (as i, then as j), and the torque
+// of the shear forces, which act with the radius as lever arm on both disks.
+template <bool kMoments>
+inline void sum_pair_forces(const PassInputs& c, std::size_t q, double& fx, double& fy, double& tq) {
+  const PairTopology& t = *c.pairs;
+  const double* __restrict pfx = c.forces->fx.data();
+  const double* __restrict pfy = c.forces->fy.data();
+  const double* __restrict psh = c.forces->shear.data();
+  const double* __restrict pmo = c.forces->moment.data();
+  double sx = 0.0, sy = 0.0, ss = 0.0, sm = 0.0;
+  // Padded slots add zeros at the end of each sum, which leaves it bitwise unchanged.
+  const std::int32_t* __restrict as_i = t.i_slots.data() + q * t.i_width;
+  const std::int32_t* __restrict as_j = t.j_slots.data() + q * t.j_width;
+  for (std::size_t s = 0; s < t.i_width; ++s) {
+    const std::int32_t k = as_i[s];
+    sx += pfx[k];
+    sy += pfy[k];
+    ss += psh[k];
+    if constexpr (kMoments) sm += pmo[k];
+  }
+  for (std::size_t s = 0; s < t.j_width; ++s) {
+    const std::int32_t k = as_j[s];
+    sx -= pfx[k];
+    sy -= pfy[k];
+    ss += psh[k];
+    if constexpr (kMoments) sm -= pmo[k];
+  }
+  fx = sx;
+  fy = sy;
+  tq = -c.radius[q] * ss + sm;
+}
+
+// The pass for one particle after its pair forces: with kGather, (fx, fy, tq) are their sums
+// and walls, loads and damping are added; without, the stored total force is used. Returns the
+// squared displacement since the last rebuild (0 unless kInitial). Branch-free, so that a loop
+// over particles vectorises.
+template <bool kGather, bool kFinal, bool kInitial, bool kExternal>
+inline double advance_particle(const PassInputs& c, std::size_t q, const Kinematics& s, double fx, double fy,
+                               double tq) {
   const double dtfm = c.kicks->velocity[q], dtirotate = c.kicks->spin[q];
-  double vx = in.vx[q], vy = in.vy[q], w = in.omega[q];
-  double fx, fy, tq;
+  double vx = s.vx[q], vy = s.vy[q], w = s.omega[q];
   if constexpr (kGather) {
-    const PairTopology& t = *c.pairs;
-    const double* __restrict pfx = c.forces->fx.data();
-    const double* __restrict pfy = c.forces->fy.data();
-    const double* __restrict psh = c.forces->shear.data();
-    const double* __restrict pmo = c.forces->moment.data();
-    double sx = 0.0, sy = 0.0, ss = 0.0, sm = 0.0;
-    // Padded slots add zeros at the end of each sum, which leaves it bitwise unchanged.
-    const std::int32_t* __restrict as_i = t.i_slots.data() + q * t.i_width;
-    const std::int32_t* __restrict as_j = t.j_slots.data() + q * t.j_width;
-    for (std::size_t s = 0; s < t.i_width; ++s) {
-      const std::int32_t k = as_i[s];
-      sx += pfx[k];
-      sy += pfy[k];
-      ss += psh[k];
-      if constexpr (kMoments) sm += pmo[k];
-    }
-    for (std::size_t s = 0; s < t.j_width; ++s) {
-      const std::int32_t k = as_j[s];
-      sx -= pfx[k];
-      sy -= pfy[k];
-      ss += psh[k];
-      if constexpr (kMoments) sm -= pmo[k];
-    }
-    fx = sx;
-    fy = sy;
-    tq = -c.radius[q] * ss + sm;  // shear forces act with the radius as lever arm on both disks
     if constexpr (kExternal) {
       ExternalForces& e = *c.external;
       fx += e.fx[q];
@@ -150,7 +158,7 @@ inline double integrate_particle(const PassInputs& c, std::size_t q, const Kinem
     vy += dtfm * fy;
     w += dtirotate * tq;
   }
-  double x = in.x[q], y = in.y[q], th = in.theta[q], moved = 0.0;
+  double x = s.x[q], y = s.y[q], th = s.theta[q], moved = 0.0;
   if constexpr (kInitial) {
     vx += dtfm * fx;
     vy += dtfm * fy;
@@ -161,13 +169,21 @@ inline double integrate_particle(const PassInputs& c, std::size_t q, const Kinem
     const double ux = x - c.x_ref[q], uy = y - c.y_ref[q];
     moved = ux * ux + uy * uy;
   }
-  out.x[q] = x;
-  out.y[q] = y;
-  out.vx[q] = vx;
-  out.vy[q] = vy;
-  out.omega[q] = w;
-  out.theta[q] = th;
+  s.x[q] = x;
+  s.y[q] = y;
+  s.vx[q] = vx;
+  s.vy[q] = vy;
+  s.omega[q] = w;
+  s.theta[q] = th;
   return moved;
+}
+
+// One particle, in place; returns its squared displacement since the last rebuild.
+template <bool kGather, bool kFinal, bool kInitial, bool kMoments, bool kExternal>
+inline double integrate_particle(const PassInputs& c, std::size_t q, const Kinematics& s) {
+  double fx = 0.0, fy = 0.0, tq = 0.0;
+  if constexpr (kGather) sum_pair_forces<kMoments>(c, q, fx, fy, tq);
+  return advance_particle<kGather, kFinal, kInitial, kExternal>(c, q, s, fx, fy, tq);
 }
 
 // A pass over particles [begin, end) in place; returns the largest squared displacement.

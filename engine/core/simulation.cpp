@@ -264,22 +264,40 @@ double fused_blocks(const Law& law, History& history, const PairStepInput& in, P
     const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t b0 = n_blocks * t / nt, b1 = n_blocks * (t + 1) / nt;
     const std::int32_t first = static_cast<std::int32_t>(b0 * block);
+    // Does particle q take a pair force from an earlier thread's pairs? (Its first pair as j
+    // has the smallest i.) Never on the first thread.
+    auto must_wait = [&](std::size_t q) {
+      const std::int32_t u = pairs.j_begin[q];
+      return u < pairs.j_begin[q + 1] && pairs.i[static_cast<std::size_t>(pairs.j_pairs[u])] < first;
+    };
     std::vector<std::size_t> deferred;
+    std::vector<double> sum_x(block), sum_y(block), sum_t(block);
     for (std::size_t b = b0; b < b1; ++b) {
       const std::size_t q0 = b * block, q1 = std::min(n, q0 + block);
       law.compute(in, history, forces, static_cast<std::size_t>(pairs.i_begin[q0]),
                   static_cast<std::size_t>(pairs.i_begin[q1]), tallies[b]);
-      for (std::size_t q = q0; q < q1; ++q) {
-        const std::int32_t u = pairs.j_begin[q];
-        if (u < pairs.j_begin[q + 1] && pairs.i[static_cast<std::size_t>(pairs.j_pairs[u])] < first)
-          deferred.push_back(q);
-        else
-          moved = std::max(moved, integrate_particle<true, true, true, kMoments, kExternal>(c, q, state, state));
+      bool any_wait = false;
+      for (std::size_t q = q0; q < q1 && t > 0; ++q) any_wait = any_wait || must_wait(q);
+      if (any_wait) {
+        for (std::size_t q = q0; q < q1; ++q) {
+          if (must_wait(q))
+            deferred.push_back(q);
+          else
+            moved = std::max(moved, integrate_particle<true, true, true, kMoments, kExternal>(c, q, state));
+        }
+        continue;
       }
+      // The gathers first, then the rest of the pass as one vectorised loop (the same
+      // operations as integrate_particle, so the same bits).
+      for (std::size_t q = q0; q < q1; ++q) sum_pair_forces<kMoments>(c, q, sum_x[q - q0], sum_y[q - q0], sum_t[q - q0]);
+#pragma omp simd reduction(max : moved)
+      for (std::size_t q = q0; q < q1; ++q)
+        moved = std::max(moved, advance_particle<true, true, true, kExternal>(c, q, state, sum_x[q - q0], sum_y[q - q0],
+                                                                                sum_t[q - q0]));
     }
 #pragma omp barrier
     for (std::size_t q : deferred)
-      moved = std::max(moved, integrate_particle<true, true, true, kMoments, kExternal>(c, q, state, state));
+      moved = std::max(moved, integrate_particle<true, true, true, kMoments, kExternal>(c, q, state));
   }
   return moved;
 }
