@@ -130,7 +130,7 @@ class Simulation {
   ExternalForces external_;
   KickFactors kicks_;
   // Particles are processed in fixed blocks; per-block tallies are merged in block order.
-  static constexpr std::size_t kBlock = 256;
+  static constexpr std::size_t kBlock = 512;
   std::vector<PairStepTally> block_tallies_;
   std::vector<double> damping_work_;  // per particle, since the last rebuild
   std::vector<double> x_ref_, y_ref_;
