@@ -9,13 +9,14 @@ add_library(dem_calibrate STATIC
   macro_model.cpp
   fake_model.cpp
   evaluator.cpp
+  polish.cpp
   calibration.cpp
   report.cpp
   compare.cpp
 )
 target_include_directories(dem_calibrate PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem_calibrate PUBLIC dem_flags dem_engine dem_store dem_plot NLopt::nlopt
-                                            nlohmann_json::nlohmann_json)
+                                            nlohmann_json::nlohmann_json Eigen3::Eigen)
 
 add_executable(calibrate main.cpp real_model.cpp)
 target_link_libraries(calibrate PRIVATE dem_calibrate CLI11::CLI11)

@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <exception>
 #include <stdexcept>
 
 #include <nlopt.hpp>
+
+#include "calibrate/polish.hpp"
 
 namespace dem::calibrate {
 
@@ -91,6 +94,8 @@ class Driver {
       local_ran = true;
       code = run_local(detail);
     }
+    // The local method stalled or converged short of the targets: polish while budget remains.
+    if (stop_ == Stop::none && remaining() > evaluator_.space().dimension()) polish(detail);
 
     out.history = evaluator_.history();
     out.best = evaluator_.best();
@@ -100,6 +105,8 @@ class Driver {
       out.result = "targets met";
     else if (stop_ == Stop::budget)
       out.result = "budget exhausted";
+    else if (stalled_)
+      out.result = "stalled";
     else if (local_ran)
       out.result = result_words(static_cast<int>(code));
     else
@@ -142,6 +149,10 @@ class Driver {
     }
     if (r.ok && r.within_tolerance && stop_ == Stop::none) stop_ = Stop::targets_met;
     const int done = static_cast<int>(evaluator_.history().size());
+    if (r.ok && r.objective < best_objective_ * (1.0 - kImprovement)) {
+      best_objective_ = r.objective;
+      last_improvement_ = done;
+    }
     if (stop_ == Stop::none && done >= spec_.budget.max_evaluations) stop_ = Stop::budget;
     if (stop_ == Stop::none && spec_.budget.max_wall_s > 0 && elapsed() >= spec_.budget.max_wall_s)
       stop_ = Stop::budget;
@@ -179,6 +190,13 @@ class Driver {
     }
     ++s->calls;
     if (r.duplicate_of >= 0) ++s->duplicates;
+    // Stalled: past the initial design (2n + 1 points), 3n evaluations without a 1% better best.
+    const int n = d.evaluator_.space().dimension();
+    const int done = static_cast<int>(d.evaluator_.history().size());
+    if (s->calls > 2 * n + 1 && done - d.last_improvement_ >= 3 * n && d.stop_ == Stop::none) {
+      d.stalled_ = true;
+      throw nlopt::forced_stop();
+    }
     if (s->calls > s->guard && d.stop_ == Stop::none) d.stop_ = Stop::budget;  // revisiting known points only
     if (d.stop_ != Stop::none) throw nlopt::forced_stop();
     return r.objective;
@@ -224,12 +242,76 @@ class Driver {
     if (state.error) std::rethrow_exception(state.error);
     const std::string why = code == nlopt::FORCED_STOP && stop_ == Stop::targets_met ? "stopped, targets met"
                             : code == nlopt::FORCED_STOP && stop_ == Stop::budget    ? "stopped, budget spent"
+                            : code == nlopt::FORCED_STOP && stalled_                 ? "stalled (no 1% better point in 3n)"
                                                                                      : nlopt_code_name(code);
     detail += std::string(name(method)) + " from " + from + ": " + why + " after " +
               std::to_string(state.calls) + " objective calls (" + std::to_string(state.duplicates) +
               " repeated points)" + (message.empty() ? "" : ": " + message);
     return code;
   }
+
+  static Eigen::VectorXd log_properties(const EvaluationRecord& r) {
+    Eigen::VectorXd y(kPropertyCount);
+    for (int k = 0; k < kPropertyCount; ++k) y[k] = std::log(r.mean[static_cast<std::size_t>(k)]);
+    return y;
+  }
+  static bool usable(const EvaluationRecord& r) {
+    return r.ok && std::all_of(r.mean.begin(), r.mean.end(), [](double v) { return v > 0 && std::isfinite(v); });
+  }
+
+  // Gauss-Newton on the log properties from the best point (calibrate/polish.hpp).
+  void polish(std::string& detail) {
+    const auto best = evaluator_.best();
+    if (!best) return;
+    const PolishSettings settings;
+    const int n = evaluator_.space().dimension();
+    EvaluationRecord at = evaluator_.history()[static_cast<std::size_t>(*best)];
+    if (!usable(at)) return;
+    Eigen::VectorXd target(kPropertyCount), weights(kPropertyCount);
+    for (int k = 0; k < kPropertyCount; ++k) {
+      target[k] = std::log(spec_.targets[static_cast<std::size_t>(k)].value);
+      weights[k] = spec_.targets[static_cast<std::size_t>(k)].weight;
+    }
+    Eigen::VectorXd y = log_properties(at);
+    Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(kPropertyCount, n);
+    const auto points = difference_points(at.x, settings.difference_step);
+    const auto differences = evaluator_.evaluate(points, "polish");
+    for (int j = 0; j < n; ++j) {
+      const auto& r = differences[static_cast<std::size_t>(j)];
+      const double h = points[static_cast<std::size_t>(j)][static_cast<std::size_t>(j)] - at.x[static_cast<std::size_t>(j)];
+      if (usable(r)) jacobian.col(j) = (log_properties(r) - y) / h;
+    }
+    double max_step = settings.max_step;
+    int steps = 0;
+    for (int it = 0; it < settings.iterations && stop_ == Stop::none && remaining() > 0; ++it) {
+      const Eigen::VectorXd s = gauss_newton_step(jacobian, target - y, weights, max_step);
+      std::vector<double> x = at.x;
+      for (int j = 0; j < n; ++j) x[static_cast<std::size_t>(j)] = std::clamp(x[static_cast<std::size_t>(j)] + s[j], 0.0, 1.0);
+      if (same_point(x, at.x)) break;
+      const EvaluationRecord r = evaluator_.evaluate(x, "polish");
+      ++steps;
+      if (!usable(r)) {
+        max_step *= 0.5;
+        continue;
+      }
+      Eigen::VectorXd taken(n);
+      for (int j = 0; j < n; ++j) taken[j] = x[static_cast<std::size_t>(j)] - at.x[static_cast<std::size_t>(j)];
+      broyden_update(jacobian, taken, log_properties(r) - y);
+      if (r.objective < at.objective) {
+        at = r;
+        y = log_properties(r);
+      } else {
+        max_step *= 0.5;  // the linear model overshot: a shorter step next time
+      }
+    }
+    detail += "; Gauss-Newton polish from #" + std::to_string(*best + 1) + ": " + std::to_string(n) +
+              " difference points, " + std::to_string(steps) + " steps";
+  }
+
+  static constexpr double kImprovement = 0.01;  // a better best by at least 1% resets the stall count
+  double best_objective_ = std::numeric_limits<double>::infinity();
+  int last_improvement_ = 0;
+  bool stalled_ = false;
 
   const CalibrationSpec& spec_;
   CalibrationOptions options_;

@@ -1,0 +1,68 @@
+// The Gauss-Newton polish: its linear algebra against hand-made systems, and in the loop on the
+// fake model, where it takes over from a local method that stopped short of the targets.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+
+#include "calibrate/calibration.hpp"
+#include "calibrate/fake_model.hpp"
+#include "calibrate/polish.hpp"
+#include "calibrate_test_support.hpp"
+
+using namespace dem::calibrate;
+
+TEST_CASE("a Gauss-Newton step solves the linear model with the smallest step", "[calibrate][polish]") {
+  Eigen::MatrixXd j(2, 3);
+  j << 1, 0, 1,  //
+      0, 2, 0;
+  const Eigen::VectorXd r = Eigen::Vector2d(0.02, 0.04);
+  const Eigen::VectorXd s = gauss_newton_step(j, r, Eigen::Vector2d(1, 1), 1.0);
+  CHECK((j * s - r).norm() < 1e-14);
+  // Minimum norm: the free direction (1, 0, -1) gets nothing, so s = (0.01, 0.02, 0.01).
+  CHECK(s[0] == Approx(0.01));
+  CHECK(s[1] == Approx(0.02));
+  CHECK(s[2] == Approx(0.01));
+  // Capped: no coordinate moves more than max_step, the direction is kept.
+  const Eigen::VectorXd c = gauss_newton_step(j, r, Eigen::Vector2d(1, 1), 0.005);
+  CHECK(c.cwiseAbs().maxCoeff() == Approx(0.005));
+  CHECK(c[1] / c[0] == Approx(2.0));
+}
+
+TEST_CASE("weights decide which residual an overdetermined step favours", "[calibrate][polish]") {
+  Eigen::MatrixXd j(2, 1);
+  j << 1, 1;  // one parameter, two properties that want different steps
+  const Eigen::VectorXd r = Eigen::Vector2d(0.0, 0.1);
+  CHECK(gauss_newton_step(j, r, Eigen::Vector2d(1, 1), 1.0)[0] == Approx(0.05));
+  CHECK(gauss_newton_step(j, r, Eigen::Vector2d(1, 3), 1.0)[0] == Approx(0.075));  // (0*1 + 0.1*3) / 4
+}
+
+TEST_CASE("Broyden's update makes the Jacobian reproduce the step just taken", "[calibrate][polish]") {
+  Eigen::MatrixXd j = Eigen::MatrixXd::Identity(2, 2);
+  const Eigen::Vector2d s(0.1, 0.0), dy(0.3, -0.1);
+  broyden_update(j, s, dy);
+  CHECK((j * s - dy).norm() < 1e-15);
+  CHECK(j(0, 1) == 0.0);  // the column of the unmoved coordinate stays
+  CHECK(j(1, 1) == 1.0);
+}
+
+TEST_CASE("difference points step forward, backward at the upper bound", "[calibrate][polish]") {
+  const auto p = difference_points({0.2, 0.98}, 0.05);
+  REQUIRE(p.size() == 2);
+  CHECK(p[0] == std::vector<double>{0.25, 0.98});
+  CHECK(p[1] == std::vector<double>{0.2, 0.98 - 0.05});
+}
+
+TEST_CASE("the polish meets the targets where the local method stopped short", "[calibrate][polish]") {
+  CalibrationSpec spec = calibrate_test::shipped_spec();
+  spec.scaling.rounds = 0;
+  spec.algorithm.xtol_abs = 0.3;  // BOBYQA gives up after its first steps
+  spec.algorithm.ftol_rel = 0;
+  spec.budget.max_evaluations = 80;
+  const CalibrationResult r = run_calibration(spec, fake_macro_model());
+  const auto polished = std::count_if(r.history.begin(), r.history.end(),
+                                      [](const EvaluationRecord& e) { return e.phase == "polish"; });
+  CHECK(polished > spec.dimension());  // the difference points and at least one step
+  CHECK(r.targets_met);
+  CHECK(r.history[static_cast<std::size_t>(*r.best)].phase == "polish");
+  CHECK(r.detail.find("Gauss-Newton polish") != std::string::npos);
+}
