@@ -95,7 +95,11 @@ class Driver {
       code = run_local(detail);
     }
     // The local method stalled or converged short of the targets: polish while budget remains.
-    if (stop_ == Stop::none && remaining() > evaluator_.space().dimension()) polish(detail);
+    bool polished = false;
+    if (stop_ == Stop::none && remaining() > evaluator_.space().dimension()) {
+      polish(detail);
+      polished = true;
+    }
 
     out.history = evaluator_.history();
     out.best = evaluator_.best();
@@ -105,7 +109,7 @@ class Driver {
       out.result = "targets met";
     else if (stop_ == Stop::budget)
       out.result = "budget exhausted";
-    else if (stalled_)
+    else if (stalled_ || polished)
       out.result = "stalled";
     else if (local_ran)
       out.result = result_words(static_cast<int>(code));
@@ -282,8 +286,8 @@ class Driver {
       if (usable(r)) jacobian.col(j) = (log_properties(r) - y) / h;
     }
     double max_step = settings.max_step;
-    int steps = 0;
-    for (int it = 0; it < settings.iterations && stop_ == Stop::none && remaining() > 0; ++it) {
+    int steps = 0, misses = 0;
+    while (stop_ == Stop::none && remaining() > 0 && misses < settings.failures) {
       const Eigen::VectorXd s = gauss_newton_step(jacobian, target - y, weights, max_step);
       std::vector<double> x = at.x;
       for (int j = 0; j < n; ++j) x[static_cast<std::size_t>(j)] = std::clamp(x[static_cast<std::size_t>(j)] + s[j], 0.0, 1.0);
@@ -292,6 +296,7 @@ class Driver {
       ++steps;
       if (!usable(r)) {
         max_step *= 0.5;
+        ++misses;
         continue;
       }
       Eigen::VectorXd taken(n);
@@ -300,8 +305,10 @@ class Driver {
       if (r.objective < at.objective) {
         at = r;
         y = log_properties(r);
+        misses = 0;
       } else {
         max_step *= 0.5;  // the linear model overshot: a shorter step next time
+        ++misses;
       }
     }
     detail += "; Gauss-Newton polish from #" + std::to_string(*best + 1) + ": " + std::to_string(n) +

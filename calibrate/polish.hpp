@@ -14,7 +14,7 @@ namespace dem::calibrate {
 struct PolishSettings {
   double difference_step = 0.05;  // h in normalised coordinates
   double max_step = 0.15;         // largest coordinate change of one Gauss-Newton step
-  int iterations = 8;             // Gauss-Newton steps at most
+  int failures = 4;               // stop after this many steps in a row without a better point (each halves the step)
 };
 
 // Forward-difference points x + h e_j (x - h e_j where x + h leaves [0, 1]).
