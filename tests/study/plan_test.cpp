@@ -108,8 +108,8 @@ TEST_CASE("the run key of a fixed plan is pinned: changing it orphans every stor
   // Every field given, so that only a change of what the key hashes (or how) moves it.
   auto j = small_campaign_json();
   j["spec"] = {{"width", 0.219}, {"height", 0.131}, {"d_mean", 0.001}, {"size_ratio", 1.66}, {"void_ratio", 0.2},
-               {"normal_stress", 0.1e6}, {"joint_count", 3}, {"joint_inclination_deg", 45}, {"joint_length", 0.03},
-               {"continuity", 0.6}, {"joint_thickness_dmin", 4}, {"axis_band", 0}, {"residual_window", 0.004},
+               {"normal_stress", 0.1e6}, {"joint_count", 3}, {"joint_inclination_deg", 45}, {"shear_sense", -1},
+               {"joint_length", 0.03}, {"continuity", 0.6}, {"joint_thickness_dmin", 4}, {"axis_band", 0}, {"residual_window", 0.004},
                {"residual_tolerance", 0.05}};
   j["lab"] = {{"dt_factor", 0.2}, {"local_damping", 0.7}, {"loading_speed", 0.05}, {"stop_fraction", 0.7},
               {"bond_gap", 0.02}, {"max_strain", 0.05}, {"record_every", 200}};
@@ -120,7 +120,7 @@ TEST_CASE("the run key of a fixed plan is pinned: changing it orphans every stor
   const auto plan = build_plan(parse_campaign(j), request({"alpha=10", "seed=1"}, "quick"), "pinned");
   REQUIRE(plan.runs.size() == 1);
   CHECK(plan.runs[0].run_key == dem::store::stable_hash("direct_shear\n" + plan.runs[0].params.dump()));
-  CHECK(plan.runs[0].run_key == "a24de6213d8fcef9");
+  CHECK(plan.runs[0].run_key == "16c269104fda0f07");  // since shear_sense joined the scene fields
 }
 
 TEST_CASE("bad sweep dimensions are refused naming the dimension and its range", "[study][plan]") {
