@@ -7,17 +7,13 @@
 #include <cmath>
 
 #include "converge/stability.hpp"
+#include "stability_scenes.hpp"
 
 using namespace dem;
 using namespace dem::converge;
 
 namespace {
-const StabilityScene& scene(const std::string& name) {
-  static const std::vector<StabilityScene> all = standard_scenes();
-  for (const auto& s : all)
-    if (s.name == name) return s;
-  throw std::runtime_error("no scene " + name);
-}
+using converge_test::scene;
 
 // Positions by persistent id.
 std::vector<double> positions(const Simulation& sim) {

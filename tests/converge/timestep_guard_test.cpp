@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "converge/stability.hpp"
+#include "stability_scenes.hpp"
 #include "core/errors.hpp"
 #include "lab/lab_test.hpp"
 
@@ -13,12 +14,7 @@ using namespace dem;
 using namespace dem::converge;
 
 namespace {
-const StabilityScene& scene(const std::string& name) {
-  static const std::vector<StabilityScene> all = standard_scenes();
-  for (const auto& s : all)
-    if (s.name == name) return s;
-  throw std::runtime_error("no scene " + name);
-}
+using converge_test::scene;
 }  // namespace
 
 TEST_CASE("the engine refuses a time step above the critical step, naming the step") {
