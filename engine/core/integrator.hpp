@@ -79,8 +79,22 @@ inline double local_damping_force(double a, double f, double v) {
   return v > 0.0 ? -a * std::fabs(f) : (v < 0.0 ? a * std::fabs(f) : 0.0);
 }
 
+// One slot of the gather: pair k's force as i, or opposite as j (stored as ~k). Negation is
+// exact, so the signed sum gives the same bits as adding and subtracting.
+struct SlotEntry {
+  std::int32_t k;
+  double sign;
+  explicit SlotEntry(std::int32_t e) {
+    const std::int32_t as_j = e >> 31;  // 0 as i, -1 as j
+    k = e ^ as_j;
+    sign = static_cast<double>(1 + 2 * as_j);
+  }
+};
+
 // The pair forces on particle q summed in a fixed order (as i, then as j), and the torque
-// of the shear forces, which act with the radius as lever arm on both disks.
+// of the shear forces, which act with the radius as lever arm on both disks (the shear force
+// turns both disks the same way). Padded slots add zeros at the end, which leaves the sums
+// bitwise unchanged.
 template <bool kMoments>
 inline void sum_pair_forces(const PassInputs& c, std::size_t q, double& fx, double& fy, double& tq) {
   const PairTopology& t = *c.pairs;
@@ -88,23 +102,14 @@ inline void sum_pair_forces(const PassInputs& c, std::size_t q, double& fx, doub
   const double* __restrict pfy = c.forces->fy.data();
   const double* __restrict psh = c.forces->shear.data();
   const double* __restrict pmo = c.forces->moment.data();
+  const std::int32_t* __restrict row = t.slots.data() + q * t.width;
   double sx = 0.0, sy = 0.0, ss = 0.0, sm = 0.0;
-  // Padded slots add zeros at the end of each sum, which leaves it bitwise unchanged.
-  const std::int32_t* __restrict as_i = t.i_slots.data() + q * t.i_width;
-  const std::int32_t* __restrict as_j = t.j_slots.data() + q * t.j_width;
-  for (std::size_t s = 0; s < t.i_width; ++s) {
-    const std::int32_t k = as_i[s];
-    sx += pfx[k];
-    sy += pfy[k];
-    ss += psh[k];
-    if constexpr (kMoments) sm += pmo[k];
-  }
-  for (std::size_t s = 0; s < t.j_width; ++s) {
-    const std::int32_t k = as_j[s];
-    sx -= pfx[k];
-    sy -= pfy[k];
-    ss += psh[k];
-    if constexpr (kMoments) sm -= pmo[k];
+  for (std::size_t s = 0; s < t.width; ++s) {
+    const SlotEntry e(row[s]);
+    sx += e.sign * pfx[e.k];
+    sy += e.sign * pfy[e.k];
+    ss += psh[e.k];
+    if constexpr (kMoments) sm += e.sign * pmo[e.k];
   }
   fx = sx;
   fy = sy;

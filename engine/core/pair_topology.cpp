@@ -21,18 +21,14 @@ void PairTopology::build_index(std::size_t n_particles) {
   for (std::size_t k = 0; k < n_pairs; ++k)
     j_pairs[static_cast<std::size_t>(fill[static_cast<std::size_t>(j[k])]++)] = static_cast<std::int32_t>(k);
 
-  i_width = j_width = 0;
+  width = 0;
+  for (std::size_t p = 0; p < n_particles; ++p)
+    width = std::max(width, static_cast<std::size_t>(i_begin[p + 1] - i_begin[p] + j_begin[p + 1] - j_begin[p]));
+  slots.assign(n_particles * width, static_cast<std::int32_t>(n_pairs));
   for (std::size_t p = 0; p < n_particles; ++p) {
-    i_width = std::max(i_width, static_cast<std::size_t>(i_begin[p + 1] - i_begin[p]));
-    j_width = std::max(j_width, static_cast<std::size_t>(j_begin[p + 1] - j_begin[p]));
-  }
-  const auto pad = static_cast<std::int32_t>(n_pairs);
-  i_slots.assign(n_particles * i_width, pad);
-  j_slots.assign(n_particles * j_width, pad);
-  for (std::size_t p = 0; p < n_particles; ++p) {
-    for (std::int32_t k = i_begin[p]; k < i_begin[p + 1]; ++k) i_slots[p * i_width + static_cast<std::size_t>(k - i_begin[p])] = k;
-    for (std::int32_t u = j_begin[p]; u < j_begin[p + 1]; ++u)
-      j_slots[p * j_width + static_cast<std::size_t>(u - j_begin[p])] = j_pairs[static_cast<std::size_t>(u)];
+    std::int32_t* row = slots.data() + p * width;
+    for (std::int32_t k = i_begin[p]; k < i_begin[p + 1]; ++k) *row++ = k;
+    for (std::int32_t u = j_begin[p]; u < j_begin[p + 1]; ++u) *row++ = ~j_pairs[static_cast<std::size_t>(u)];
   }
 }
 

@@ -14,17 +14,19 @@ struct PairTopology {
   std::vector<std::int32_t> i_begin;         // pairs of particle p as i: [i_begin[p], i_begin[p+1])
   std::vector<std::int32_t> j_begin;         // pairs of p as j: j_pairs[j_begin[p] .. j_begin[p+1])
   std::vector<std::int32_t> j_pairs;
-  // The same two lists padded to one length per side (the longest), so that the per-particle
-  // gathers run a constant number of iterations (loop exits that vary per particle were
-  // mispredicted). Padding slots hold size(): PairForces keeps a zero entry there.
-  std::size_t i_width = 0, j_width = 0;
-  std::vector<std::int32_t> i_slots;  // pairs of p as i: i_slots[p * i_width ...], ascending
-  std::vector<std::int32_t> j_slots;  // pairs of p as j: j_slots[p * j_width ...], ascending
+  // Both lists of each particle in one row, as i first, then as j, padded to the longest row
+  // (the total per particle varies far less than either side: 5-7 in a dense packing), so that
+  // the per-particle gather runs a constant number of iterations (loop exits that vary per
+  // particle were mispredicted). Padding slots hold size(): PairForces keeps a zero entry there.
+  std::size_t width = 0;
+  // Pairs as j are stored complemented (~k < 0), so that the gather finds the sign of the force
+  // in the entry itself rather than in a per-particle count (a branch the compiler splits on).
+  std::vector<std::int32_t> slots;  // pairs of p: slots[p * width ...], k as i (ascending), then ~k as j
 
   std::size_t size() const { return i.size(); }
   void clear() {
     i.clear(); j.clear(); image_x.clear(); image_y.clear();
-    i_begin.clear(); j_begin.clear(); j_pairs.clear(); i_slots.clear(); j_slots.clear();
+    i_begin.clear(); j_begin.clear(); j_pairs.clear(); slots.clear();
   }
   // Fills i_begin, j_begin, j_pairs and the slots from i and j (counting sort, stable).
   void build_index(std::size_t n_particles);
