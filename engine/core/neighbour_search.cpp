@@ -149,7 +149,7 @@ void find_pairs(const Particles& p, const Domain& d, const CellGrid& g, double s
     out.image_x.insert(out.image_x.end(), bix[t].begin(), bix[t].end());
     out.image_y.insert(out.image_y.end(), biy[t].begin(), biy[t].end());
   }
-  out.build_index(n);
+  out.build_index(n, lx, ly);
 }
 
 }  // namespace dem

@@ -4,8 +4,14 @@
 
 namespace dem {
 
-void PairTopology::build_index(std::size_t n_particles) {
+void PairTopology::build_index(std::size_t n_particles, double length_x, double length_y) {
   const std::size_t n_pairs = i.size();
+  shift_x.resize(n_pairs);
+  shift_y.resize(n_pairs);
+  for (std::size_t k = 0; k < n_pairs; ++k) {
+    shift_x[k] = image_x[k] * length_x;
+    shift_y[k] = image_y[k] * length_y;
+  }
   i_begin.assign(n_particles + 1, 0);
   j_begin.assign(n_particles + 1, 0);
   for (std::size_t k = 0; k < n_pairs; ++k) {

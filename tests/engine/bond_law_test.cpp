@@ -371,7 +371,7 @@ struct OnePair {
     t.j = {1};
     t.image_x = {0};
     t.image_y = {0};
-    t.build_index(2);
+    t.build_index(2, 1.0, 1.0);
     h.resize(1);
     out.resize(1);
     REQUIRE(law.install_bonds(input(false), h, 1e-9, [](std::int32_t, std::int32_t) { return true; }) == 1);
@@ -541,7 +541,7 @@ TEST_CASE("the bonded contact's forces and torques do not depend on which disk o
     t.j = {1};
     t.image_x = {0};
     t.image_y = {0};
-    t.build_index(2);
+    t.build_index(2, 1.0, 1.0);
     RockHistory h;
     h.resize(1);
     PairForces out;

@@ -16,23 +16,24 @@ void HookeHistoryLaw::compute(const PairStepInput& in, History& h, PairForces& o
   const double* __restrict rad = p.radius.data();
   const std::int32_t* __restrict pi = t.i.data();
   const std::int32_t* __restrict pj = t.j.data();
-  const std::int8_t* __restrict imx = t.image_x.data();
-  const std::int8_t* __restrict imy = t.image_y.data();
+  const double* __restrict shx = t.shift_x.data();
+  const double* __restrict shy = t.shift_y.data();
   double* __restrict xi1 = h.xi_x.data();
   double* __restrict xi2 = h.xi_y.data();
   double* __restrict ofx = out.fx.data();
   double* __restrict ofy = out.fy.data();
   double* __restrict osh = out.shear.data();
-  const double lx = in.domain.length_x(), ly = in.domain.length_y();
   const double kn = p_.kn, kt = p_.kt, xmu = p_.mu, dt = in.dt;
   const double upd = in.update_history ? 1.0 : 0.0;
 
-#pragma omp simd
+  // Eight pairs per vector: GCC otherwise sizes the vectors by the 32-bit indices (16 lanes,
+  // two 512-bit registers per double, spills, hardware gathers), measured 9% slower on Zen.
+#pragma omp simd simdlen(8)
     for (std::size_t k = begin; k < end; ++k) {
       const std::int32_t a = pi[k], b = pj[k];
       // Ghost image of j, as LAMMPS builds it: x_j + shift.
-      const double delx = x[a] - (x[b] + imx[k] * lx);
-      const double dely = y[a] - (y[b] + imy[k] * ly);
+      const double delx = x[a] - (x[b] + shx[k]);
+      const double dely = y[a] - (y[b] + shy[k]);
       const double rsq = delx * delx + dely * dely;
       const double radsum = rad[a] + rad[b];
       const bool touch = rsq < radsum * radsum;

@@ -121,8 +121,8 @@ void RockContactLaw::run(const PairStepInput& in, History& h, PairForces& out, s
   const double* __restrict rad = p.radius.data();
   const std::int32_t* __restrict pi = t.i.data();
   const std::int32_t* __restrict pj = t.j.data();
-  const std::int8_t* __restrict imx = t.image_x.data();
-  const std::int8_t* __restrict imy = t.image_y.data();
+  const double* __restrict shx = t.shift_x.data();
+  const double* __restrict shy = t.shift_y.data();
   double* __restrict sp = h.shear_p.data();
   double* __restrict mp = h.moment_p.data();
   BondState* __restrict st = h.state.data();
@@ -140,7 +140,6 @@ void RockContactLaw::run(const PairStepInput& in, History& h, PairForces& out, s
   double* __restrict ofy = out.fy.data();
   double* __restrict osh = out.shear.data();
   double* __restrict omo = out.moment.data();
-  const double lx = in.domain.length_x(), ly = in.domain.length_y();
   const double dt = in.update_history ? in.dt : 0.0;
   const ParticleContactParams pc = p_.particle;
   const double inv_ks = 1.0 / pc.ks;
@@ -149,7 +148,7 @@ void RockContactLaw::run(const PairStepInput& in, History& h, PairForces& out, s
   // Exact, scalar treatment of one pair: bond failure (Eqs. 2 to 10) and post-failure (11 to 13).
   auto exact = [&](std::size_t k, PairStepTally& tally) {
     const std::int32_t a = pi[k], b = pj[k];
-    const PairMotion g = pair_motion(x[a], y[a], x[b] + imx[k] * lx, y[b] + imy[k] * ly, rad[a], rad[b], vx[a],
+    const PairMotion g = pair_motion(x[a], y[a], x[b] + shx[k], y[b] + shy[k], rad[a], rad[b], vx[a],
                                      vy[a], vx[b], vy[b], w[a], w[b], dt);
     const ParticlePart pp = particle_part<kRolling>(g, sp[k], mp[k], pc, inv_ks);
     sp[k] = pp.fs;
@@ -232,7 +231,7 @@ void RockContactLaw::run(const PairStepInput& in, History& h, PairForces& out, s
 #pragma omp simd reduction(+ : friction, rolling)
     for (std::size_t k = begin; k < end; ++k) {
       const std::int32_t a = pi[k], b = pj[k];
-      const PairMotion g = pair_motion(x[a], y[a], x[b] + imx[k] * lx, y[b] + imy[k] * ly, rad[a], rad[b], vx[a],
+      const PairMotion g = pair_motion(x[a], y[a], x[b] + shx[k], y[b] + shy[k], rad[a], rad[b], vx[a],
                                        vy[a], vx[b], vy[b], w[a], w[b], dt);
       const ParticlePart pp = particle_part<kRolling>(g, sp[k], mp[k], pc, inv_ks);
       double fn = pp.fn, fs = pp.fs, m = pp.m;
