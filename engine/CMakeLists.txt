@@ -14,6 +14,7 @@ add_library(dem_engine
   core/integrator.cpp
   core/simulation.cpp
   core/stable_hash.cpp
+  core/thread_split.cpp
   lab/micro_params.cpp
   lab/sample.cpp
   lab/rock_scene.cpp

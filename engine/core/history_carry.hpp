@@ -8,6 +8,7 @@
 // and must_persist(k) (true if dropping entry k would lose state, e.g. an intact bond).
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -20,11 +21,45 @@ inline std::uint64_t pair_key(std::int32_t a, std::int32_t b) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
 }
 
+inline void lost_history(std::int32_t k) {
+  throw std::logic_error("neighbour rebuild lost the history of an active pair (old pair " + std::to_string(k) +
+                         "): the Verlet skin is too small for the motion");
+}
+
+// Without reordering both lists are sorted by (i, j), so each particle's pairs as i merge on
+// their own: in parallel, and without a sort.
+template <class History>
+void carry_history_in_order(const PairTopology& old_pairs, const History& old_history, const PairTopology& new_pairs,
+                            History& new_history) {
+  new_history.resize(new_pairs.size());
+  const std::size_t n = new_pairs.i_begin.size() - 1;
+  // The first old pair whose active history has no new pair, reported after the loop.
+  std::int64_t lost = std::numeric_limits<std::int64_t>::max();
+#pragma omp parallel for schedule(static) reduction(min : lost) if (n > 2048)
+  for (std::int64_t a = 0; a < static_cast<std::int64_t>(n); ++a) {
+    std::int32_t u = old_pairs.i_begin[static_cast<std::size_t>(a)];
+    const std::int32_t u_end = old_pairs.i_begin[static_cast<std::size_t>(a) + 1];
+    const std::int32_t k_end = new_pairs.i_begin[static_cast<std::size_t>(a) + 1];
+    for (std::int32_t k = new_pairs.i_begin[static_cast<std::size_t>(a)]; k < k_end; ++k) {
+      const std::int32_t b = new_pairs.j[static_cast<std::size_t>(k)];
+      for (; u < u_end && old_pairs.j[static_cast<std::size_t>(u)] < b; ++u)
+        if (old_history.must_persist(static_cast<std::size_t>(u))) lost = std::min<std::int64_t>(lost, u);
+      if (u < u_end && old_pairs.j[static_cast<std::size_t>(u)] == b)
+        new_history.copy_entry(static_cast<std::size_t>(k), old_history, static_cast<std::size_t>(u++), false);
+    }
+    for (; u < u_end; ++u)
+      if (old_history.must_persist(static_cast<std::size_t>(u))) lost = std::min<std::int64_t>(lost, u);
+  }
+  if (lost != std::numeric_limits<std::int64_t>::max()) lost_history(static_cast<std::int32_t>(lost));
+}
+
 // `remap` maps old particle indices to new ones, or is null when the order is unchanged.
 template <class History>
 void carry_history(const PairTopology& old_pairs, const History& old_history,
                    const std::vector<std::int32_t>* remap, const PairTopology& new_pairs,
                    History& new_history) {
+  if (!remap && old_pairs.i_begin.size() == new_pairs.i_begin.size())
+    return carry_history_in_order(old_pairs, old_history, new_pairs, new_history);
   struct Entry {
     std::uint64_t key;
     std::int32_t k;
@@ -44,9 +79,7 @@ void carry_history(const PairTopology& old_pairs, const History& old_history,
   if (remap) std::sort(entries.begin(), entries.end(), [](const Entry& u, const Entry& v) { return u.key < v.key; });
 
   auto dropped = [&](const Entry& e) {
-    if (old_history.must_persist(static_cast<std::size_t>(e.k)))
-      throw std::logic_error("neighbour rebuild lost the history of an active pair (old pair " +
-                             std::to_string(e.k) + "): the Verlet skin is too small for the motion");
+    if (old_history.must_persist(static_cast<std::size_t>(e.k))) lost_history(e.k);
   };
 
   new_history.resize(new_pairs.size());

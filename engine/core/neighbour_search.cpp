@@ -81,75 +81,85 @@ struct Candidate {
   std::int32_t j;
   std::int8_t ix, iy;
 };
-}  // namespace
 
-void find_pairs(const Particles& p, const Domain& d, const CellGrid& g, double skin, PairTopology& out) {
-  const std::size_t n = p.size();
+// Calls found(b, image_x, image_y) for every particle b > a within the skin of particle a, cell
+// by cell: the same checks in the same order on every call.
+template <class Found>
+void neighbours_after(const Particles& p, const Domain& d, const CellGrid& g, double skin, std::size_t a,
+                      Found&& found) {
   const double lx = d.length_x(), ly = d.length_y();
-  const int nthreads = omp_get_max_threads();
-  std::vector<std::vector<std::int32_t>> bi(nthreads), bj(nthreads);
-  std::vector<std::vector<std::int8_t>> bix(nthreads), biy(nthreads);
-
-#pragma omp parallel if (n > 2048)
-  {
-    const int t = omp_get_thread_num();
-    std::vector<Candidate> found;
-    auto& oi = bi[t];
-    auto& oj = bj[t];
-    auto& oix = bix[t];
-    auto& oiy = biy[t];
-    // Static schedule: thread t owns the t-th contiguous block of particles, so the
-    // concatenation of the blocks in thread order is sorted by i whatever the thread count.
-#pragma omp for schedule(static)
-    for (std::int64_t a = 0; a < static_cast<std::int64_t>(n); ++a) {
-      found.clear();
-      const int c = g.cell_of[a];
-      const int cx = c % g.nx, cy = c / g.nx;
-      const double xa = p.x[a], ya = p.y[a], ra = p.radius[a];
-      for (int dy = -1; dy <= 1; ++dy) {
-        int ny_ = cy + dy;
-        std::int8_t imy = 0;
-        if (ny_ < 0 || ny_ >= g.ny) {
-          if (!d.periodic_y) continue;
-          imy = ny_ < 0 ? -1 : 1;
-          ny_ = (ny_ + g.ny) % g.ny;
-        }
-        for (int dx = -1; dx <= 1; ++dx) {
-          int nx_ = cx + dx;
-          std::int8_t imx = 0;
-          if (nx_ < 0 || nx_ >= g.nx) {
-            if (!d.periodic_x) continue;
-            imx = nx_ < 0 ? -1 : 1;
-            nx_ = (nx_ + g.nx) % g.nx;
-          }
-          const std::size_t cell = static_cast<std::size_t>(ny_) * g.nx + nx_;
-          for (std::int32_t m = g.cell_begin[cell]; m < g.cell_begin[cell + 1]; ++m) {
-            const std::int32_t b = g.members[m];
-            if (b <= a) continue;
-            const double ddx = xa - (p.x[b] + imx * lx);
-            const double ddy = ya - (p.y[b] + imy * ly);
-            const double cut = ra + p.radius[b] + skin;
-            if (ddx * ddx + ddy * ddy < cut * cut) found.push_back({b, imx, imy});
-          }
-        }
+  const int c = g.cell_of[a];
+  const int cx = c % g.nx, cy = c / g.nx;
+  const double xa = p.x[a], ya = p.y[a], ra = p.radius[a];
+  for (int dy = -1; dy <= 1; ++dy) {
+    int ny_ = cy + dy;
+    std::int8_t imy = 0;
+    if (ny_ < 0 || ny_ >= g.ny) {
+      if (!d.periodic_y) continue;
+      imy = ny_ < 0 ? -1 : 1;
+      ny_ = (ny_ + g.ny) % g.ny;
+    }
+    for (int dx = -1; dx <= 1; ++dx) {
+      int nx_ = cx + dx;
+      std::int8_t imx = 0;
+      if (nx_ < 0 || nx_ >= g.nx) {
+        if (!d.periodic_x) continue;
+        imx = nx_ < 0 ? -1 : 1;
+        nx_ = (nx_ + g.nx) % g.nx;
       }
-      std::sort(found.begin(), found.end(), [](const Candidate& u, const Candidate& v) { return u.j < v.j; });
-      for (const auto& f : found) {
-        oi.push_back(static_cast<std::int32_t>(a));
-        oj.push_back(f.j);
-        oix.push_back(f.ix);
-        oiy.push_back(f.iy);
+      const std::size_t cell = static_cast<std::size_t>(ny_) * g.nx + nx_;
+      for (std::int32_t m = g.cell_begin[cell]; m < g.cell_begin[cell + 1]; ++m) {
+        const std::int32_t b = g.members[m];
+        if (b <= static_cast<std::int32_t>(a)) continue;
+        const double ddx = xa - (p.x[b] + imx * lx);
+        const double ddy = ya - (p.y[b] + imy * ly);
+        const double cut = ra + p.radius[b] + skin;
+        if (ddx * ddx + ddy * ddy < cut * cut) found(b, imx, imy);
       }
     }
   }
-  out.clear();
-  for (int t = 0; t < nthreads; ++t) {
-    out.i.insert(out.i.end(), bi[t].begin(), bi[t].end());
-    out.j.insert(out.j.end(), bj[t].begin(), bj[t].end());
-    out.image_x.insert(out.image_x.end(), bix[t].begin(), bix[t].end());
-    out.image_y.insert(out.image_y.end(), biy[t].begin(), biy[t].end());
+}
+}  // namespace
+
+// Two passes over the particles, both parallel: count each particle's pairs as i, then, at the
+// offsets the counts give, write them sorted by j. The output's buffers are reused, so that a
+// rebuild neither allocates nor concatenates per-thread lists (that took most of its time).
+void find_pairs(const Particles& p, const Domain& d, const CellGrid& g, double skin, PairTopology& out) {
+  const std::size_t n = p.size();
+  std::vector<std::int32_t>& begin = out.i_begin;
+  begin.assign(n + 1, 0);
+#pragma omp parallel for schedule(static) if (n > 2048)
+  for (std::int64_t a = 0; a < static_cast<std::int64_t>(n); ++a) {
+    std::int32_t count = 0;
+    neighbours_after(p, d, g, skin, static_cast<std::size_t>(a), [&](std::int32_t, std::int8_t, std::int8_t) { ++count; });
+    begin[static_cast<std::size_t>(a) + 1] = count;
   }
-  out.build_index(n, lx, ly);
+  for (std::size_t a = 0; a < n; ++a) begin[a + 1] += begin[a];
+  const auto n_pairs = static_cast<std::size_t>(begin[n]);
+  out.i.resize(n_pairs);
+  out.j.resize(n_pairs);
+  out.image_x.resize(n_pairs);
+  out.image_y.resize(n_pairs);
+#pragma omp parallel if (n > 2048)
+  {
+    std::vector<Candidate> found;
+#pragma omp for schedule(static)
+    for (std::int64_t a = 0; a < static_cast<std::int64_t>(n); ++a) {
+      found.clear();
+      neighbours_after(p, d, g, skin, static_cast<std::size_t>(a),
+                       [&](std::int32_t b, std::int8_t ix, std::int8_t iy) { found.push_back({b, ix, iy}); });
+      std::sort(found.begin(), found.end(), [](const Candidate& u, const Candidate& v) { return u.j < v.j; });
+      auto k = static_cast<std::size_t>(begin[static_cast<std::size_t>(a)]);
+      for (const Candidate& f : found) {
+        out.i[k] = static_cast<std::int32_t>(a);
+        out.j[k] = f.j;
+        out.image_x[k] = f.ix;
+        out.image_y[k] = f.iy;
+        ++k;
+      }
+    }
+  }
+  out.build_index(n, d.length_x(), d.length_y());
 }
 
 }  // namespace dem

@@ -8,6 +8,7 @@ void PairTopology::build_index(std::size_t n_particles, double length_x, double 
   const std::size_t n_pairs = i.size();
   shift_x.resize(n_pairs);
   shift_y.resize(n_pairs);
+#pragma omp parallel for schedule(static) if (n_pairs > 8192)
   for (std::size_t k = 0; k < n_pairs; ++k) {
     shift_x[k] = image_x[k] * length_x;
     shift_y[k] = image_y[k] * length_y;
@@ -30,11 +31,15 @@ void PairTopology::build_index(std::size_t n_particles, double length_x, double 
   width = 0;
   for (std::size_t p = 0; p < n_particles; ++p)
     width = std::max(width, static_cast<std::size_t>(i_begin[p + 1] - i_begin[p] + j_begin[p + 1] - j_begin[p]));
-  slots.assign(n_particles * width, static_cast<std::int32_t>(n_pairs));
+  slots.resize(n_particles * width);
+  const auto pad = static_cast<std::int32_t>(n_pairs);
+#pragma omp parallel for schedule(static) if (n_particles > 2048)
   for (std::size_t p = 0; p < n_particles; ++p) {
     std::int32_t* row = slots.data() + p * width;
+    std::int32_t* const row_end = row + width;
     for (std::int32_t k = i_begin[p]; k < i_begin[p + 1]; ++k) *row++ = k;
     for (std::int32_t u = j_begin[p]; u < j_begin[p + 1]; ++u) *row++ = ~j_pairs[static_cast<std::size_t>(u)];
+    while (row < row_end) *row++ = pad;
   }
 }
 

@@ -140,14 +140,17 @@ void Simulation::rebuild() {
   }
   const std::vector<std::int32_t>* map = reorder ? &remap : nullptr;
 
-  PairTopology fresh;
-  find_pairs(p, domain_, grid, settings_.skin, fresh);
+  // The new list and history go into the spare buffers, which then swap with the current ones:
+  // rebuilds reuse memory rather than fault in fresh pages (measured 2% of a run).
+  find_pairs(p, domain_, grid, settings_.skin, spare_pairs_);
   with_law([&](auto&, auto& history) {
-    std::decay_t<decltype(history)> carried;
-    carry_history(pairs_, history, map, fresh, carried);
-    history = std::move(carried);
+    using History = std::decay_t<decltype(history)>;
+    if (!std::holds_alternative<History>(spare_history_)) spare_history_ = History{};
+    auto& carried = std::get<History>(spare_history_);
+    carry_history(pairs_, history, map, spare_pairs_, carried);
+    std::swap(history, carried);
   });
-  pairs_ = std::move(fresh);
+  std::swap(pairs_, spare_pairs_);
   pair_forces_.resize(pairs_.size());
   rebuild_wall_contacts(p, walls_, wall_active_, settings_.skin, wall_contacts_, map);
 
@@ -255,14 +258,18 @@ namespace {
 template <bool kMoments, bool kExternal, class Law, class History>
 double fused_blocks(const Law& law, History& history, const PairStepInput& in, PairForces& forces,
                     const PairTopology& pairs, std::vector<PairStepTally>& tallies, const PassInputs& c,
-                    const Kinematics& state, std::size_t n, std::size_t block) {
+                    const Kinematics& state, std::size_t n, std::size_t block, ThreadSplit& split) {
   const std::size_t n_blocks = tallies.size();
   double moved = 0.0;
-#pragma omp parallel reduction(max : moved) if (n_blocks > 1)
+#pragma omp parallel num_threads(static_cast<int>(split.threads())) reduction(max : moved) if (split.threads() > 1)
   {
+    const double start = omp_get_wtime();
     const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t b0 = n_blocks * t / nt, b1 = n_blocks * (t + 1) / nt;
+    // The runtime may give fewer threads than asked: then an even split.
+    const bool as_planned = nt == split.threads();
+    const std::size_t b0 = as_planned ? split.begin(t) : n_blocks * t / nt;
+    const std::size_t b1 = as_planned ? split.begin(t + 1) : n_blocks * (t + 1) / nt;
     const std::int32_t first = static_cast<std::int32_t>(b0 * block);
     // Does particle q take a pair force from an earlier thread's pairs? (Its first pair as j
     // has the smallest i.) Never on the first thread.
@@ -295,6 +302,7 @@ double fused_blocks(const Law& law, History& history, const PairStepInput& in, P
         moved = std::max(moved, advance_particle<true, true, true, kExternal>(c, q, state, sum_x[q - q0], sum_y[q - q0],
                                                                                 sum_t[q - q0]));
     }
+    if (as_planned) split.record(t, omp_get_wtime() - start);
 #pragma omp barrier
     for (std::size_t q : deferred)
       moved = std::max(moved, integrate_particle<true, true, true, kMoments, kExternal>(c, q, state));
@@ -306,7 +314,9 @@ double fused_blocks(const Law& law, History& history, const PairStepInput& in, P
 void Simulation::fused_step() {
   apply_external_forces(true);
   const std::size_t n = particles_.size();
-  block_tallies_.assign((n + kBlock - 1) / kBlock, PairStepTally{});
+  const std::size_t n_blocks = (n + kBlock - 1) / kBlock;
+  block_tallies_.assign(n_blocks, PairStepTally{});
+  split_.reset(n_blocks, std::min<std::size_t>(static_cast<std::size_t>(omp_get_max_threads()), n_blocks));
   const PairStepInput in = pair_input(true);
   const PassInputs c = pass_inputs();
   const Kinematics state = Kinematics::of(particles_);
@@ -314,9 +324,11 @@ void Simulation::fused_step() {
   const double moved = with_law([&](const auto& law, auto& history) {
     using Law = std::decay_t<decltype(law)>;
     constexpr bool kMoments = Law::has_moment;
-    return ext ? fused_blocks<kMoments, true>(law, history, in, pair_forces_, pairs_, block_tallies_, c, state, n, kBlock)
-               : fused_blocks<kMoments, false>(law, history, in, pair_forces_, pairs_, block_tallies_, c, state, n, kBlock);
+    return ext ? fused_blocks<kMoments, true>(law, history, in, pair_forces_, pairs_, block_tallies_, c, state, n, kBlock, split_)
+               : fused_blocks<kMoments, false>(law, history, in, pair_forces_, pairs_, block_tallies_, c, state, n, kBlock,
+                                               split_);
   });
+  split_.end_step();
   merge_tallies();
   after_drift(moved);
 }

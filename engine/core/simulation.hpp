@@ -15,6 +15,7 @@
 #include "laws/rock_contact.hpp"
 #include "pair_step.hpp"
 #include "pair_topology.hpp"
+#include "thread_split.hpp"
 #include "particles.hpp"
 #include "wall.hpp"
 #include "wall_contacts.hpp"
@@ -125,6 +126,8 @@ class Simulation {
   // Pair state: topology, per-law history, per-pair forces.
   PairTopology pairs_;
   std::variant<HookeHistory, RockHistory> history_;
+  PairTopology spare_pairs_;                              // buffers of the next rebuild
+  std::variant<HookeHistory, RockHistory> spare_history_;
   PairForces pair_forces_;
   WallContacts wall_contacts_;
   ExternalForces external_;
@@ -132,6 +135,7 @@ class Simulation {
   // Particles are processed in fixed blocks; per-block tallies are merged in block order.
   static constexpr std::size_t kBlock = 512;
   std::vector<PairStepTally> block_tallies_;
+  ThreadSplit split_;  // blocks per thread in the fused step, following each thread's speed
   std::vector<double> damping_work_;  // per particle, since the last rebuild
   std::vector<double> x_ref_, y_ref_;
   std::vector<Vec2> wall_ref_;

@@ -1,5 +1,5 @@
 dem_add_test_suite(engine_unit_tests LABEL unit
-  SOURCES neighbour_search_test.cpp
+  SOURCES neighbour_search_test.cpp thread_split_test.cpp
   LIBS dem_engine)
 dem_add_test_suite(engine_verification_tests LABEL verification
   SOURCES lammps_scene_a_test.cpp two_disk_collision_test.cpp energy_balance_test.cpp wall_contact_test.cpp integration_stability_test.cpp conservation_test.cpp determinism_test.cpp

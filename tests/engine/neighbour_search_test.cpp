@@ -34,13 +34,23 @@ std::set<std::tuple<int, int, int, int>> brute_force(const dem::Particles& p, co
 }  // namespace
 
 TEST_CASE("the cell-list search finds the same pairs as a brute-force search", "[neighbour]") {
-  const double box = 0.03, skin = 0.25e-3;
+  const double skin = 0.25e-3;
   const bool periodic = GENERATE(false, true);
-  dem::Particles p = random_disks(600, box, 7);
+  // 600 disks search serially, 3000 (in a larger box) in parallel where there are threads.
+  const int n = GENERATE(600, 3000);
+  const double box = n == 600 ? 0.03 : 0.067;
+  dem::Particles p = random_disks(n, box, 7);
   const dem::Domain d = periodic ? dem::Domain::periodic_box(0, box, 0, box) : dem::Domain::open();
   dem::CellGrid grid;
   grid.build(p, d, 1.5e-3 + skin);
+  // The topology is reused as in a rebuild: first filled from another packing.
   dem::PairTopology t;
+  {
+    dem::Particles other = random_disks(n / 2, box, 99);
+    dem::CellGrid g2;
+    g2.build(other, d, 1.5e-3 + skin);
+    dem::find_pairs(other, d, g2, skin, t);
+  }
   dem::find_pairs(p, d, grid, skin, t);
 
   std::set<std::tuple<int, int, int, int>> found;
@@ -66,6 +76,23 @@ TEST_CASE("the cell-list search finds the same pairs as a brute-force search", "
     }
   }
   for (int s : seen) REQUIRE(s == 2);
+
+  // Shifts: the image times the box length, exactly.
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    REQUIRE(t.shift_x[k] == t.image_x[k] * d.length_x());
+    REQUIRE(t.shift_y[k] == t.image_y[k] * d.length_y());
+  }
+  // Gather rows: the pairs as i (k), then as j (~k), in ascending order, then padding (size()).
+  std::size_t longest = 0;
+  for (std::size_t q = 0; q < p.size(); ++q) {
+    const std::int32_t* row = t.slots.data() + q * t.width;
+    std::size_t s = 0;
+    for (int k = t.i_begin[q]; k < t.i_begin[q + 1]; ++k) REQUIRE(row[s++] == k);
+    for (int u = t.j_begin[q]; u < t.j_begin[q + 1]; ++u) REQUIRE(row[s++] == ~t.j_pairs[u]);
+    longest = std::max(longest, s);
+    for (; s < t.width; ++s) REQUIRE(row[s] == static_cast<std::int32_t>(t.size()));
+  }
+  CHECK(longest == t.width);
 }
 
 TEST_CASE("a periodic box shorter than three neighbour cutoffs is refused", "[neighbour]") {
