@@ -1,8 +1,10 @@
 #include "simulation.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <sstream>
+#include <thread>
 
 #include "errors.hpp"
 #include "history_carry.hpp"
@@ -248,19 +250,30 @@ void Simulation::run_pass(PassMode mode) {
 }
 
 namespace {
+// Set by a thread of the fused step once all its pair forces are written.
+struct alignas(64) PairLoopsDone {
+  std::atomic<bool> flag{false};
+  void wait() const {
+    for (int spins = 0; !flag.load(std::memory_order_acquire); ++spins)
+      if (spins > 1000) std::this_thread::yield();  // oversubscribed: let the writer run
+  }
+};
+
 // The fused step over fixed particle blocks: each thread takes a contiguous run of blocks and,
 // block by block, computes the pairs whose first particle is in the block, then integrates the
 // block's particles while their data are still in cache. A particle's pairs as j come from
 // earlier blocks; where those belong to another thread, the particle waits for the barrier.
 // The update is in place: a pair (i < j) reads only particles of its own block or later ones,
-// so an integrated particle is never read again in this step, except by another thread's pairs,
-// and exactly those particles are deferred until every pair is done.
+// so an integrated particle is never read again in this step, except by an earlier thread's
+// pairs, and exactly those particles are deferred until the earlier threads have finished their
+// pair loops (a flag per thread, not a barrier: the deferred work overlaps their last blocks).
 template <bool kMoments, bool kExternal, class Law, class History>
 double fused_blocks(const Law& law, History& history, const PairStepInput& in, PairForces& forces,
                     const PairTopology& pairs, std::vector<PairStepTally>& tallies, const PassInputs& c,
                     const Kinematics& state, std::size_t n, std::size_t block, ThreadSplit& split) {
   const std::size_t n_blocks = tallies.size();
   double moved = 0.0;
+  std::vector<PairLoopsDone> done(split.threads());
 #pragma omp parallel num_threads(static_cast<int>(split.threads())) reduction(max : moved) if (split.threads() > 1)
   {
     const double start = omp_get_wtime();
@@ -283,6 +296,7 @@ double fused_blocks(const Law& law, History& history, const PairStepInput& in, P
       const std::size_t q0 = b * block, q1 = std::min(n, q0 + block);
       law.compute(in, history, forces, static_cast<std::size_t>(pairs.i_begin[q0]),
                   static_cast<std::size_t>(pairs.i_begin[q1]), tallies[b]);
+      if (b + 1 == b1) done[t].flag.store(true, std::memory_order_release);
       bool any_wait = false;
       for (std::size_t q = q0; q < q1 && t > 0; ++q) any_wait = any_wait || must_wait(q);
       if (any_wait) {
@@ -302,10 +316,16 @@ double fused_blocks(const Law& law, History& history, const PairStepInput& in, P
         moved = std::max(moved, advance_particle<true, true, true, kExternal>(c, q, state, sum_x[q - q0], sum_y[q - q0],
                                                                                 sum_t[q - q0]));
     }
-    if (as_planned) split.record(t, omp_get_wtime() - start);
-#pragma omp barrier
+    if (b0 == b1) done[t].flag.store(true, std::memory_order_release);
+    double waited = 0.0;
+    if (!deferred.empty()) {
+      const double wait_start = omp_get_wtime();
+      for (std::size_t u = 0; u < t; ++u) done[u].wait();
+      waited = omp_get_wtime() - wait_start;
+    }
     for (std::size_t q : deferred)
       moved = std::max(moved, integrate_particle<true, true, true, kMoments, kExternal>(c, q, state));
+    if (as_planned) split.record(t, omp_get_wtime() - start - waited);
   }
   return moved;
 }

@@ -1,5 +1,6 @@
-// The same scene gives bitwise-identical states on 1 and 2 threads: bonds breaking, walls,
-// rolling resistance, neighbour rebuilds and particle reordering included.
+// The same scene gives bitwise-identical states on 1, 2 and 3 threads: bonds breaking, walls,
+// rolling resistance, neighbour rebuilds and particle reordering included. (Three threads on two
+// cores also exercise the chain of waits between threads and a split that moves with speed.)
 #include <catch2/catch.hpp>
 
 #include <omp.h>
@@ -40,7 +41,7 @@ Final run_on(int threads) {
 }
 }  // namespace
 
-TEST_CASE("one and two threads give bitwise-identical final states", "[determinism]") {
+TEST_CASE("one, two and three threads give bitwise-identical final states", "[determinism]") {
   const Final a = run_on(1);
   const Final b = run_on(2);
   REQUIRE(a.rebuilds > 2);
@@ -62,4 +63,11 @@ TEST_CASE("one and two threads give bitwise-identical final states", "[determini
     CHECK(a.failures[k].step == b.failures[k].step);
     CHECK(a.failures[k].fn == b.failures[k].fn);
   }
+  const Final c = run_on(3);
+  CHECK(a.p.id == c.p.id);
+  CHECK(a.p.x == c.p.x);
+  CHECK(a.p.vx == c.p.vx);
+  CHECK(a.p.omega == c.p.omega);
+  CHECK(a.e.friction == c.e.friction);
+  CHECK(a.failures.size() == c.failures.size());
 }
