@@ -21,7 +21,9 @@ struct BondParams {
 // Checks every field and throws InputError naming the field and its allowed range.
 void validate(const BondParams& p);
 
-enum class BondState : std::uint8_t { none = 0, intact = 1, broken = 2 };
+// 64-bit so that the vectorised pair loop reads it at the width of its doubles (see
+// RockContactLaw::run).
+enum class BondState : std::int64_t { none = 0, intact = 1, broken = 2 };
 
 enum class BondFailureType : std::uint8_t { none = 0, tensile, compressive, tst, cst };
 const char* to_string(BondFailureType t);

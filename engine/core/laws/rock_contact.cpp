@@ -226,7 +226,13 @@ void RockContactLaw::run(const PairStepInput& in, History& h, PairForces& out, s
   constexpr std::size_t kSub = 512;
   for (std::size_t begin = range_begin; begin < range_end; begin += kSub) {
     const std::size_t end = std::min(range_end, begin + kSub);
-    std::uint8_t flags[kSub];
+    // Flags, the flag and the state as 64-bit values, the state compared as a double: byte-wide
+    // ones (bool, uint8) made GCC 12 size the vectors by the byte and fail to convert their
+    // masks, and integer tests were folded into an unsigned range check it could not vectorise;
+    // this loop, the one every lab test runs, had stayed scalar.
+    constexpr double kIntact = static_cast<double>(BondState::intact);
+    constexpr double kBroken = static_cast<double>(BondState::broken);
+    std::int64_t flags[kSub];
     double friction = 0.0, rolling = 0.0;
 #pragma omp simd reduction(+ : friction, rolling)
     for (std::size_t k = begin; k < end; ++k) {
@@ -235,9 +241,10 @@ void RockContactLaw::run(const PairStepInput& in, History& h, PairForces& out, s
                                        vy[a], vx[b], vy[b], w[a], w[b], dt);
       const ParticlePart pp = particle_part<kRolling>(g, sp[k], mp[k], pc, inv_ks);
       double fn = pp.fn, fs = pp.fs, m = pp.m;
-      bool flagged = false;
+      std::int64_t flagged = 0;
       if constexpr (kBonds) {
-        const bool intact = st[k] == BondState::intact;
+        const double state = static_cast<double>(static_cast<std::int64_t>(st[k]));
+        const bool intact = state == kIntact;
         const double fn_b = knb[k] * (g.overlap - u0[k]);
         const double fs_b = sb[k] - ksb[k] * g.dus;
         const double m_b = mb[k] - kmb[k] * g.dtheta;
@@ -247,7 +254,7 @@ void RockContactLaw::run(const PairStepInput& in, History& h, PairForces& out, s
         const double lower = f * (3.0 - 2.0 * f);
         const double qs = fs_b * ias[k], qm = m_b * iar[k];
         const bool safe = fn_b < rcb[k] && -fn_b < rtb[k] && qs * qs + qm * qm < lower * lower;
-        flagged = (intact && !safe) || st[k] == BondState::broken;
+        flagged = ((intact && !safe) || state == kBroken) ? 1 : 0;
         const bool carry = intact && safe;
         fn += carry ? fn_b : 0.0;
         fs += carry ? fs_b : 0.0;
@@ -258,7 +265,7 @@ void RockContactLaw::run(const PairStepInput& in, History& h, PairForces& out, s
         }
       }
       flags[k - begin] = flagged;
-      if (!flagged) {
+      if (flagged == 0) {
         sp[k] = pp.fs;
         mp[k] = pp.m;
         friction += pp.friction_dissipated;
