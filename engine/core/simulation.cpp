@@ -262,7 +262,7 @@ struct alignas(64) PairLoopsDone {
 // The fused step over fixed particle blocks: each thread takes a contiguous run of blocks and,
 // block by block, computes the pairs whose first particle is in the block, then integrates the
 // block's particles while their data are still in cache. A particle's pairs as j come from
-// earlier blocks; where those belong to another thread, the particle waits for the barrier.
+// earlier blocks; where those belong to another thread, the particle waits (below).
 // The update is in place: a pair (i < j) reads only particles of its own block or later ones,
 // so an integrated particle is never read again in this step, except by an earlier thread's
 // pairs, and exactly those particles are deferred until the earlier threads have finished their
