@@ -138,8 +138,9 @@ void find_pairs(const Particles& p, const Domain& d, const CellGrid& g, double s
   const auto n_pairs = static_cast<std::size_t>(begin[n]);
   out.i.resize(n_pairs);
   out.j.resize(n_pairs);
-  out.image_x.resize(n_pairs);
-  out.image_y.resize(n_pairs);
+  out.shift_x.resize(n_pairs);
+  out.shift_y.resize(n_pairs);
+  const double lx = d.length_x(), ly = d.length_y();
 #pragma omp parallel if (n > 2048)
   {
     std::vector<Candidate> found;
@@ -153,13 +154,13 @@ void find_pairs(const Particles& p, const Domain& d, const CellGrid& g, double s
       for (const Candidate& f : found) {
         out.i[k] = static_cast<std::int32_t>(a);
         out.j[k] = f.j;
-        out.image_x[k] = f.ix;
-        out.image_y[k] = f.iy;
+        out.shift_x[k] = f.ix * lx;  // the same product as the search's own distance check
+        out.shift_y[k] = f.iy * ly;
         ++k;
       }
     }
   }
-  out.build_index(n, d.length_x(), d.length_y());
+  out.build_index(n);
 }
 
 }  // namespace dem

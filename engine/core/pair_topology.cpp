@@ -4,15 +4,8 @@
 
 namespace dem {
 
-void PairTopology::build_index(std::size_t n_particles, double length_x, double length_y) {
+void PairTopology::build_index(std::size_t n_particles) {
   const std::size_t n_pairs = i.size();
-  shift_x.resize(n_pairs);
-  shift_y.resize(n_pairs);
-#pragma omp parallel for schedule(static) if (n_pairs > 8192)
-  for (std::size_t k = 0; k < n_pairs; ++k) {
-    shift_x[k] = image_x[k] * length_x;
-    shift_y[k] = image_y[k] * length_y;
-  }
   i_begin.assign(n_particles + 1, 0);
   j_begin.assign(n_particles + 1, 0);
   for (std::size_t k = 0; k < n_pairs; ++k) {

@@ -10,10 +10,9 @@ namespace dem {
 
 struct PairTopology {
   std::vector<std::int32_t> i, j;            // i < j, sorted by (i, j)
-  std::vector<std::int8_t> image_x, image_y; // periodic image of j: x_j + image_x * L_x
-  // The same images as the shift of j's position, image_x * L_x (the same bits): the pair loops
-  // read doubles only, so that they vectorise eight pairs to a vector, not 64 (the byte-wide
-  // images made GCC choose 64 lanes and spill).
+  // Periodic image of j as the shift of its position, x_j + shift_x with shift_x = image * L_x
+  // (image -1, 0 or +1). Doubles, not byte images: the pair loops then vectorise eight pairs to
+  // a vector, not 64 (the byte-wide images made GCC choose 64 lanes and spill).
   std::vector<double> shift_x, shift_y;
   std::vector<std::int32_t> i_begin;         // pairs of particle p as i: [i_begin[p], i_begin[p+1])
   std::vector<std::int32_t> j_begin;         // pairs of p as j: j_pairs[j_begin[p] .. j_begin[p+1])
@@ -28,13 +27,8 @@ struct PairTopology {
   std::vector<std::int32_t> slots;  // pairs of p: slots[p * width ...], k as i (ascending), then ~k as j
 
   std::size_t size() const { return i.size(); }
-  void clear() {
-    i.clear(); j.clear(); image_x.clear(); image_y.clear(); shift_x.clear(); shift_y.clear();
-    i_begin.clear(); j_begin.clear(); j_pairs.clear(); slots.clear();
-  }
-  // Fills i_begin, j_begin, j_pairs and the slots from i and j (counting sort, stable), and
-  // the shifts from the images and the periodic box lengths.
-  void build_index(std::size_t n_particles, double length_x, double length_y);
+  // Fills i_begin, j_begin, j_pairs and the slots from i and j (counting sort, stable).
+  void build_index(std::size_t n_particles);
 };
 
 // Per-pair results of one force evaluation, written once per pair and never scattered:

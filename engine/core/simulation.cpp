@@ -143,7 +143,7 @@ void Simulation::rebuild() {
   const std::vector<std::int32_t>* map = reorder ? &remap : nullptr;
 
   // The new list and history go into the spare buffers, which then swap with the current ones:
-  // rebuilds reuse memory rather than fault in fresh pages (measured 2% of a run).
+  // rebuilds reuse memory rather than fault in fresh pages.
   find_pairs(p, domain_, grid, settings_.skin, spare_pairs_);
   with_law([&](auto&, auto& history) {
     using History = std::decay_t<decltype(history)>;
@@ -529,12 +529,11 @@ std::size_t Simulation::install_bonds(double max_gap, const std::function<bool(s
 
 std::size_t Simulation::contact_count() const {
   const Particles& p = particles_;
-  const double lx = domain_.length_x(), ly = domain_.length_y();
   std::size_t count = 0;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const std::int32_t a = pairs_.i[k], b = pairs_.j[k];
-    const double dx = p.x[a] - (p.x[b] + pairs_.image_x[k] * lx);
-    const double dy = p.y[a] - (p.y[b] + pairs_.image_y[k] * ly);
+    const double dx = p.x[a] - (p.x[b] + pairs_.shift_x[k]);
+    const double dy = p.y[a] - (p.y[b] + pairs_.shift_y[k]);
     const double rs = p.radius[a] + p.radius[b];
     if (dx * dx + dy * dy < rs * rs) ++count;
   }
@@ -556,13 +555,12 @@ std::array<std::size_t, 5> Simulation::failure_counts() const {
 std::vector<ContactSnapshot> Simulation::contacts() const {
   std::vector<ContactSnapshot> out;
   const Particles& p = particles_;
-  const double lx = domain_.length_x(), ly = domain_.length_y();
   const auto* rock = std::get_if<RockHistory>(&history_);
   const auto* law = std::get_if<RockContactLaw>(&law_);
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const std::int32_t a = pairs_.i[k], b = pairs_.j[k];
-    const double dx = p.x[a] - (p.x[b] + pairs_.image_x[k] * lx);
-    const double dy = p.y[a] - (p.y[b] + pairs_.image_y[k] * ly);
+    const double dx = p.x[a] - (p.x[b] + pairs_.shift_x[k]);
+    const double dy = p.y[a] - (p.y[b] + pairs_.shift_y[k]);
     const double dist = std::sqrt(dx * dx + dy * dy);
     const double overlap = p.radius[a] + p.radius[b] - dist;
     const BondState bond = rock ? rock->state[k] : BondState::none;

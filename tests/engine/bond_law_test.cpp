@@ -369,9 +369,9 @@ struct OnePair {
     p.add(kR1 + kR2, 0.0, kR2, 2700, 1);
     t.i = {0};
     t.j = {1};
-    t.image_x = {0};
-    t.image_y = {0};
-    t.build_index(2, 1.0, 1.0);
+    t.shift_x = {0.0};
+    t.shift_y = {0.0};
+    t.build_index(2);
     h.resize(1);
     out.resize(1);
     REQUIRE(law.install_bonds(input(false), h, 1e-9, [](std::int32_t, std::int32_t) { return true; }) == 1);
@@ -539,9 +539,9 @@ TEST_CASE("the bonded contact's forces and torques do not depend on which disk o
     PairTopology t;
     t.i = {0};
     t.j = {1};
-    t.image_x = {0};
-    t.image_y = {0};
-    t.build_index(2, 1.0, 1.0);
+    t.shift_x = {0.0};
+    t.shift_y = {0.0};
+    t.build_index(2);
     RockHistory h;
     h.resize(1);
     PairForces out;

@@ -53,11 +53,16 @@ TEST_CASE("the cell-list search finds the same pairs as a brute-force search", "
   }
   dem::find_pairs(p, d, grid, skin, t);
 
+  // The image a shift stands for, and the shift exactly the image times the box length.
+  auto image = [](double shift) { return shift > 0 ? 1 : (shift < 0 ? -1 : 0); };
   std::set<std::tuple<int, int, int, int>> found;
   for (std::size_t k = 0; k < t.size(); ++k) {
     REQUIRE(t.i[k] < t.j[k]);
     if (k > 0) REQUIRE(std::make_pair(t.i[k - 1], t.j[k - 1]) < std::make_pair(t.i[k], t.j[k]));
-    found.insert({t.i[k], t.j[k], t.image_x[k], t.image_y[k]});
+    const int ix = image(t.shift_x[k]), iy = image(t.shift_y[k]);
+    REQUIRE(t.shift_x[k] == ix * d.length_x());
+    REQUIRE(t.shift_y[k] == iy * d.length_y());
+    found.insert({t.i[k], t.j[k], ix, iy});
   }
   const auto expected = brute_force(p, d, skin);
   REQUIRE(!expected.empty());
@@ -77,11 +82,6 @@ TEST_CASE("the cell-list search finds the same pairs as a brute-force search", "
   }
   for (int s : seen) REQUIRE(s == 2);
 
-  // Shifts: the image times the box length, exactly.
-  for (std::size_t k = 0; k < t.size(); ++k) {
-    REQUIRE(t.shift_x[k] == t.image_x[k] * d.length_x());
-    REQUIRE(t.shift_y[k] == t.image_y[k] * d.length_y());
-  }
   // Gather rows: the pairs as i (k), then as j (~k), in ascending order, then padding (size()).
   std::size_t longest = 0;
   for (std::size_t q = 0; q < p.size(); ++q) {

@@ -70,7 +70,7 @@ TEST_CASE("a window without measurements keeps the split", "[thread_split]") {
   s.reset(20, 2);
   for (std::size_t step = 0; step < ThreadSplit::window; ++step) s.end_step();
   CHECK(bounds(s) == std::vector<std::size_t>{0, 10, 20});
-  // A new scene size or thread count starts even again.
+  // A measured split survives a reset to the same size; a new scene size starts even again.
   measure(s, {3.0, 1.0});
   CHECK(bounds(s) != std::vector<std::size_t>{0, 10, 20});
   s.reset(20, 2);

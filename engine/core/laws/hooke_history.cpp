@@ -82,12 +82,11 @@ void HookeHistoryLaw::compute(const PairStepInput& in, History& h, PairForces& o
 double HookeHistoryLaw::stored_energy(const PairStepInput& in, const History& h) const {
   const Particles& p = in.particles;
   const PairTopology& t = in.pairs;
-  const double lx = in.domain.length_x(), ly = in.domain.length_y();
   double e = 0.0;
   for (std::size_t k = 0; k < t.size(); ++k) {
     const std::int32_t a = t.i[k], b = t.j[k];
-    const double dx = p.x[a] - (p.x[b] + t.image_x[k] * lx);
-    const double dy = p.y[a] - (p.y[b] + t.image_y[k] * ly);
+    const double dx = p.x[a] - (p.x[b] + t.shift_x[k]);
+    const double dy = p.y[a] - (p.y[b] + t.shift_y[k]);
     const double overlap = p.radius[a] + p.radius[b] - std::sqrt(dx * dx + dy * dy);
     if (overlap > 0)
       e += 0.5 * p_.kn * overlap * overlap + 0.5 * p_.kt * (h.xi_x[k] * h.xi_x[k] + h.xi_y[k] * h.xi_y[k]);

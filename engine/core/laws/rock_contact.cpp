@@ -301,12 +301,11 @@ double RockContactLaw::stored_energy(const PairStepInput& in, const History& h) 
   const Particles& p = in.particles;
   const PairTopology& t = in.pairs;
   const ParticleContactParams& pc = p_.particle;
-  const double lx = in.domain.length_x(), ly = in.domain.length_y();
   double e = 0.0;
   for (std::size_t k = 0; k < t.size(); ++k) {
     const std::int32_t a = t.i[k], b = t.j[k];
-    const double dx = p.x[a] - (p.x[b] + t.image_x[k] * lx);
-    const double dy = p.y[a] - (p.y[b] + t.image_y[k] * ly);
+    const double dx = p.x[a] - (p.x[b] + t.shift_x[k]);
+    const double dy = p.y[a] - (p.y[b] + t.shift_y[k]);
     const double overlap = p.radius[a] + p.radius[b] - std::sqrt(dx * dx + dy * dy);
     if (overlap > 0) {
       e += 0.5 * pc.kn * overlap * overlap + spring_energy(h.shear_p[k], 1.0 / pc.ks);
@@ -330,13 +329,12 @@ std::size_t RockContactLaw::install_bonds(const PairStepInput& in, History& h, d
                                           const std::function<bool(std::int32_t, std::int32_t)>& may_bond) const {
   const Particles& p = in.particles;
   const PairTopology& t = in.pairs;
-  const double lx = in.domain.length_x(), ly = in.domain.length_y();
   std::size_t count = 0;
   for (std::size_t k = 0; k < t.size(); ++k) {
     const std::int32_t a = t.i[k], b = t.j[k];
     if (h.state[k] != BondState::none || !may_bond(a, b)) continue;
-    const double dx = p.x[a] - (p.x[b] + t.image_x[k] * lx);
-    const double dy = p.y[a] - (p.y[b] + t.image_y[k] * ly);
+    const double dx = p.x[a] - (p.x[b] + t.shift_x[k]);
+    const double dy = p.y[a] - (p.y[b] + t.shift_y[k]);
     const double overlap = p.radius[a] + p.radius[b] - std::sqrt(dx * dx + dy * dy);
     if (-overlap > max_gap) continue;
     const BondConstants c = make_bond_constants(p.radius[a], p.radius[b], -overlap, in.thickness, p_.bond);
