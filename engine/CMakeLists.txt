@@ -16,6 +16,7 @@ add_library(dem_engine
   core/model_version.cpp
   lab/micro_params.cpp
   lab/lab_test.cpp
+  lab/loading_control.cpp
   lab/lab_result.cpp
   lab/sample.cpp
   lab/rock_scene.cpp

@@ -560,6 +560,14 @@ std::size_t Simulation::bond_count(BondState s) const {
   });
 }
 
+double Simulation::max_bond_utilisation() const {
+  const PairStepInput in = pair_input(false);
+  return with_law([&](const auto& law, const auto& history) -> double {
+    if constexpr (BondingLaw<std::decay_t<decltype(law)>>) return law.max_bond_utilisation(in, history);
+    return 0.0;
+  });
+}
+
 std::array<std::size_t, 5> Simulation::failure_counts() const {
   std::array<std::size_t, 5> counts{};
   for (const auto& f : failures_) ++counts[static_cast<std::size_t>(f.type)];

@@ -79,6 +79,8 @@ class Simulation {
   EnergyLedger energy() const;
   std::size_t contact_count() const;  // particle pairs in contact (overlap > 0)
   std::size_t bond_count(BondState s = BondState::intact) const;
+  // How close the most loaded intact bond is to failure (bond_utilisation; 0 without bonds).
+  double max_bond_utilisation() const;
   const std::vector<BondFailure>& failures() const { return failures_; }
   std::array<std::size_t, 5> failure_counts() const;  // indexed by BondFailureType
 

@@ -1,5 +1,7 @@
 #include "engine/lab/direct_shear.hpp"
 
+#include "engine/lab/loading_control.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -168,15 +170,27 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
     if (std::fabs(sn - spec.normal_stress) < 0.01 * spec.normal_stress && k >= 5) break;
   }
   const double dilation0 = sim->wall(box.top).displacement.y();
-  const double t_shear = sim->time();
   const std::size_t failures_before = sim->failures().size();
 
   const double sense = spec.shear_sense;
-  sim->wall(box.upper).velocity = Vec2(0.5 * sense * s.loading_speed, 0);
-  sim->wall(box.lower).velocity = Vec2(-0.5 * sense * s.loading_speed, 0);
+  LoadingController control(s);
+  // Stretches of constant speed: the shear displacement of a failure is that at its stretch's
+  // start plus speed x time since then (with fixed loading one stretch from the start of shear).
+  struct Stretch {
+    double t0, d0, speed;
+  };
+  std::vector<Stretch> stretches;
+  auto move_walls = [&](double speed, double displacement) {
+    sim->wall(box.upper).velocity = Vec2(0.5 * sense * speed, 0);
+    sim->wall(box.lower).velocity = Vec2(-0.5 * sense * speed, 0);
+    if (stretches.empty() || stretches.back().speed != speed) stretches.push_back({sim->time(), displacement, speed});
+  };
+  move_walls(control.speed(), 0.0);
   const double max_displacement = s.max_strain * spec.width;
   const double w = spec.residual_window;
   bool cracked = false, peak_written = false;
+  auto failures_seen = static_cast<std::int64_t>(failures_before);
+  double peak_speed = control.speed();
   while (true) {
     sim->advance(s.record_every);
     const Wall& a = sim->wall(box.upper);
@@ -196,6 +210,7 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
     if (pt.shear_stress > r.peak_stress) {
       r.peak_stress = pt.shear_stress;
       r.peak_displacement = pt.displacement;
+      peak_speed = control.speed();
     }
     const bool past_peak = cracked && pt.displacement > r.peak_displacement;
     if (past_peak && !peak_written && pt.shear_stress < 0.97 * r.peak_stress && context.snapshot) {
@@ -217,6 +232,11 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
       r.residual_stress = mean_over(r.curve, pt.displacement - w, pt.displacement);
       break;
     }
+    if (control.adaptive()) {
+      const double u = sim->max_bond_utilisation();
+      move_walls(control.update(u, pt.failures.total() - failures_seen), pt.displacement);
+    }
+    failures_seen = pt.failures.total();
   }
   if (context.snapshot) {
     auto paths = context.snapshot(*sim, "end");
@@ -225,10 +245,15 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
 
   r.failures.assign(sim->failures().begin() + static_cast<std::ptrdiff_t>(failures_before), sim->failures().end());
   r.final_failures = failure_counts(*sim);
-  for (const BondFailure& f : r.failures) r.failure_displacement.push_back(s.loading_speed * (f.time - t_shear));
+  std::size_t k = 0;
+  for (const BondFailure& f : r.failures) {
+    while (k + 1 < stretches.size() && stretches[k + 1].t0 <= f.time) ++k;
+    const Stretch& st = stretches[k];
+    r.failure_displacement.push_back(st.d0 + st.speed * (f.time - st.t0));
+  }
   r.bridges = measure_bridges(r.failures, rock_bridges(joints), g.axis_y);
   // Quasi-static check at the peak (docs/speed-accuracy.md): shear strain rate = speed / height.
-  const auto check = quasi_static_warning(s.loading_speed / spec.height, spec.packing.sizes.d_mean, p.density,
+  const auto check = quasi_static_warning(peak_speed / spec.height, spec.packing.sizes.d_mean, p.density,
                                           r.peak_stress);
   r.inertial_number = check.inertial_number;
   if (!check.quasi_static) r.warnings.push_back(check.message);

@@ -1,5 +1,8 @@
 #include "engine/lab/lab_test.hpp"
 
+#include "common/errors.hpp"
+#include "common/format.hpp"
+
 namespace dem::lab {
 
 const schema::Schema<LabSettings>& lab_settings_schema() {
@@ -25,6 +28,21 @@ const schema::Schema<LabSettings>& lab_settings_schema() {
                           [](S& s) -> double& { return s.max_strain; }),
         schema::integer<S>("record_every", "steps", Range::closed(1, 100000), "steps between curve points",
                            [](S& s) -> int& { return s.record_every; }),
+        schema::choice<S, Loading>(
+            "loading", "how the platens or shear walls move", [](S& s) -> Loading& { return s.loading; },
+            {{Loading::fixed, {"fixed", "at loading_speed throughout"}},
+             {Loading::adaptive, {"adaptive", "faster while no bond is near failure and none breaks (engine/lab/loading_control.hpp)"}}}),
+        schema::number<S>("speed_factor", "-", Range::closed(1, 64), "adaptive loading: the largest speed over loading_speed",
+                          [](S& s) -> double& { return s.speed_factor; }),
+        schema::number<S>("slow_utilisation", "-", Range::open_closed(0, 1),
+                          "adaptive loading: bond utilisation (load / strength of the most loaded bond) from which it moves at loading_speed",
+                          [](S& s) -> double& { return s.slow_utilisation; }),
+        schema::number<S>("fast_utilisation", "-", Range::closed_open(0, 1),
+                          "adaptive loading: bond utilisation up to which it moves at the largest speed (< slow_utilisation)",
+                          [](S& s) -> double& { return s.fast_utilisation; }),
+        schema::integer<S>("calm_records", "records", Range::closed(0, 1000),
+                           "adaptive loading: curve points without a bond failure before it speeds up again",
+                           [](S& s) -> int& { return s.calm_records; }),
     };
     for (auto& field : f) field.group = "lab";
     return schema::Schema<S>("lab setting", std::move(f));
@@ -32,6 +50,11 @@ const schema::Schema<LabSettings>& lab_settings_schema() {
   return s;
 }
 
-void validate(const LabSettings& s, std::string_view where) { lab_settings_schema().validate(s, where); }
+void validate(const LabSettings& s, std::string_view where) {
+  lab_settings_schema().validate(s, where);
+  if (!(s.fast_utilisation < s.slow_utilisation))
+    throw_out_of_range(where, "fast_utilisation", s.fast_utilisation,
+                       "below slow_utilisation = " + format_number(s.slow_utilisation));
+}
 
 }  // namespace dem::lab

@@ -18,13 +18,24 @@ class Simulation;
 
 namespace dem::lab {
 
+// How the platens or shear walls move (engine/lab/loading_control.hpp).
+enum class Loading : std::int64_t {
+  fixed = 0,     // at loading_speed throughout
+  adaptive = 1,  // up to speed_factor x loading_speed while no bond is near failure
+};
+
 struct LabSettings {
   double dt_factor = 0.2;      // time step as a fraction of the critical step
   double local_damping = 0.7;  // PFC local damping
-  double loading_speed = 0.05; // platen / shear-wall speed (m/s)
+  double loading_speed = 0.05; // platen / shear-wall speed (m/s); the quasi-static speed
   double stop_fraction = 0.7;  // stop after the peak once the stress falls below this share of it
   double max_strain = 0.05;    // hard stop (axial strain, or shear displacement / length)
   int record_every = 200;      // steps between curve points
+  Loading loading = Loading::fixed;
+  double speed_factor = 8.0;       // adaptive: the largest speed over loading_speed
+  double slow_utilisation = 0.9;   // adaptive: from here on (most loaded bond) at loading_speed
+  double fast_utilisation = 0.6;   // adaptive: up to here at the largest speed
+  int calm_records = 5;            // adaptive: records without a failure before it speeds up
 };
 
 const schema::Schema<LabSettings>& lab_settings_schema();

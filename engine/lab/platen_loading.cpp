@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "common/errors.hpp"
+#include "engine/lab/loading_control.hpp"
 #include "engine/lab/quasi_static.hpp"
 
 namespace dem::lab {
@@ -42,19 +43,25 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
                         PlatenOutcome& out) {
   const auto t0 = std::chrono::steady_clock::now();
   const double dt = sim.time_step();
-  sim.wall(scene.top).velocity = Vec2(0, -0.5 * s.loading_speed);
-  sim.wall(scene.bottom).velocity = Vec2(0, 0.5 * s.loading_speed);
+  LoadingController control(s);
+  auto move_platens = [&](double speed) {
+    sim.wall(scene.top).velocity = Vec2(0, -0.5 * speed);
+    sim.wall(scene.bottom).velocity = Vec2(0, 0.5 * speed);
+  };
+  move_platens(control.speed());
   auto mean_force = [&] { return 0.5 * (sim.wall(scene.top).normal_force() + sim.wall(scene.bottom).normal_force()); };
   auto closure = [&] { return sim.wall(scene.bottom).displacement.y() - sim.wall(scene.top).displacement.y(); };
 
   const double stress0 = scene.stress(mean_force());
   out.locked_in_stress = stress0;
+  // The strain limit at the reference speed: no control moves slower.
   const std::int64_t max_steps =
       static_cast<std::int64_t>(std::ceil(s.max_strain * scene.gauge / (s.loading_speed * dt)));
   bool cracked = false;
   int below = 0;
   const double bonds = static_cast<double>(sim.bond_count());
-  std::int64_t steps = 0;
+  std::int64_t steps = 0, failures_before = 0;
+  double peak_speed = control.speed();
   while (steps < max_steps) {
     sim.advance(s.record_every);
     steps += s.record_every;
@@ -75,12 +82,18 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
       out.peak_stress = pt.stress;
       out.peak_strain = pt.strain;
       out.peak_force = force;
+      peak_speed = control.speed();
     }
     // Past the peak: the specimen is failing (a share of its bonds broke, not a few crushed at
     // a platen) and the stress has stayed below the stop share of the peak for two points.
     const bool failing = static_cast<double>(pt.failures.total()) >= kFailingShare * static_cast<double>(bonds);
     below = failing && pt.strain > out.peak_strain && pt.stress < s.stop_fraction * out.peak_stress ? below + 1 : 0;
-    if (below >= 2) break;
+    if (below >= 2 || pt.strain >= s.max_strain) break;
+    if (control.adaptive()) {
+      const double u = sim.max_bond_utilisation();
+      move_platens(control.update(u, pt.failures.total() - failures_before));
+    }
+    failures_before = pt.failures.total();
   }
   out.final_stress = out.curve.empty() ? 0.0 : out.curve.back().stress;
   // Quasi-static check at the peak stress (docs/speed-accuracy.md).
@@ -92,7 +105,7 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
     area += M_PI * p.radius[k] * p.radius[k];
   }
   d_mean /= static_cast<double>(p.size());
-  const auto check = quasi_static_warning(s.loading_speed / scene.gauge, d_mean,
+  const auto check = quasi_static_warning(peak_speed / scene.gauge, d_mean,
                                                     mass / (area * sim.settings().thickness), out.peak_stress);
   out.inertial_number = check.inertial_number;
   if (!check.quasi_static) out.warnings.push_back(check.message);

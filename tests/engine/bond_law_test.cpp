@@ -791,3 +791,32 @@ TEST_CASE("reading rolling_radius: B_p = beta r with the common, mean or smaller
     CHECK(out.moment[0] == Approx(-kKnP * bp * bp / 12.0 * theta).epsilon(1e-9));
   }
 }
+
+TEST_CASE("bond utilisation reaches 1 exactly where the bond fails, for both envelopes", "[bond][utilisation]") {
+  // The adaptive loading control slows down as the utilisation nears 1: it must agree with
+  // classify_failure on which loads break a bond.
+  for (BondEnvelope env : {BondEnvelope::printed, BondEnvelope::closed}) {
+    const BondConstants c = table1_bond(0.1);
+    int checked = 0;
+    for (double fn = -1.1 * c.r_tb; fn <= 1.1 * c.r_cb; fn += 0.013 * (c.r_cb + c.r_tb))
+      for (double fs : {0.0, 0.2, 0.6, 0.99, 1.01, 1.5})
+        for (double m : {0.0, 0.3, 0.9}) {
+          const double s = fs * c.shear_scale, mm = m * c.rolling_scale;
+          const double u = bond_utilisation(fn, s, mm, c, env);
+          const bool fails = classify_failure(fn, s, mm, c, env) != BondFailureType::none;
+          // Away from the boundary itself (a relative margin of 1e-9).
+          if (std::fabs(u - 1.0) < 1e-9) continue;
+          INFO("fn " << fn << " fs " << s << " m " << mm << " u " << u);
+          CHECK((u >= 1.0) == fails);
+          ++checked;
+        }
+    CHECK(checked > 1000);
+  }
+  // By hand, at F_n^b = 0 with the printed envelope: the shear alone at half its strength.
+  const BondConstants c = table1_bond(0.0);
+  const double f0 = paper::f_ratio(0.0, c.r_cb, c.r_tb);
+  const double rsb = c.shear_scale * f0 * (1 + 2 * std::log(1 / f0));
+  CHECK(bond_utilisation(0.0, 0.5 * rsb, 0.0, c) == Approx(0.5).epsilon(1e-12));
+  // Pure compression at 40 % of R_cb, no shear: the compressive cut-off dominates.
+  CHECK(bond_utilisation(0.4 * c.r_cb, 0.0, 0.0, c) == Approx(0.4).epsilon(1e-12));
+}

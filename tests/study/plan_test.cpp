@@ -129,7 +129,7 @@ TEST_CASE("the run key of a fixed plan is pinned: changing it orphans every stor
   const auto plan = build_plan(parse_campaign(j), request({"alpha=10", "seed=1"}, "quick"), "pinned");
   REQUIRE(plan.runs.size() == 1);
   CHECK(plan.runs[0].run_key == dem::stable_hash("direct_shear\n" + plan.runs[0].params.dump()));
-  CHECK(plan.runs[0].run_key == "ad0d7b326cfe98f9");  // model 2026.12.2: the run key holds the model version
+  CHECK(plan.runs[0].run_key == "36a7c01e4d16fae1");  // model 2026.12.2 and the loading-control lab settings are in the key
 }
 
 TEST_CASE("bad sweep dimensions are refused naming the dimension and its range", "[study][plan]") {

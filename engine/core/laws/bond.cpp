@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "common/errors.hpp"
@@ -188,6 +189,17 @@ BondFailureType classify_failure(double fn, double fs, double m, const BondConst
   if (fs * fs * (r_rb * r_rb) + m * m * (r_sb * r_sb) >= (r_sb * r_sb) * (r_rb * r_rb))
     return fn < 0.0 ? BondFailureType::tst : BondFailureType::cst;
   return BondFailureType::none;
+}
+
+double bond_utilisation(double fn, double fs, double m, const BondConstants& c, BondEnvelope e) {
+  const double normal = std::max(fn / c.r_cb, -fn / c.r_tb);  // Eq. 2 cut-offs
+  if (normal >= 1.0) return normal;
+  const double shape = envelope_shape(stress_ratio(fn, c.r_cb, c.r_tb), e);
+  const double r_sb = c.shear_scale * shape, r_rb = c.rolling_scale * shape;  // Eqs. 9, 10
+  if (!(r_sb > 0.0) || !(r_rb > 0.0))
+    return fs == 0.0 && m == 0.0 ? normal : std::numeric_limits<double>::infinity();
+  const double a = fs / r_sb, b = m / r_rb;
+  return std::max(normal, std::sqrt(a * a + b * b));  // Eq. 8
 }
 
 PostFailureLimits post_failure_limits(const BondConstants& c, const BondParams& p) {

@@ -158,6 +158,12 @@ BondConstants make_bond_constants(double r1, double r2, double centre_gap, doubl
 BondFailureType classify_failure(double fn, double fs, double m, const BondConstants& c,
                                  BondEnvelope e = BondEnvelope::printed);
 
+// How close an intact bond is to failure: the largest of F_n^b / R_cb, -F_n^b / R_tb and the
+// Eq. 8 radius sqrt((F_s^b / R_sb)^2 + (M^b / R_rb)^2). Below 1 the bond holds; it fails once
+// this reaches 1 (classify_failure), infinite where the envelope has closed on a load. The
+// adaptive loading control reads its maximum over the bonds (engine/lab/loading_control.hpp).
+double bond_utilisation(double fn, double fs, double m, const BondConstants& c, BondEnvelope e = BondEnvelope::printed);
+
 // Eqs. 11 to 13: limits that a broken bond in compression keeps. printed: F_n^b = lambda R_cb,
 // |F_s^b| <= 0.34 (B/D) R_cb f, |M^b| <= 0.1 B R_cb f with f at F_n^b = lambda R_cb; envelope:
 // the same with s(f) for f; none: all zero. Reads only r_cb, r_tb, shear_scale and

@@ -52,6 +52,7 @@ concept BondingLaw = ContactLawModel<L> && requires(const L law, typename L::His
   { law.bonds_enabled() } -> std::same_as<bool>;
   { law.install_bonds(in, h, 0.0, std::function<bool(std::int32_t, std::int32_t)>{}) } -> std::same_as<std::size_t>;
   { law.bond_count(ch, s) } -> std::same_as<std::size_t>;
+  { law.max_bond_utilisation(in, ch) } -> std::same_as<double>;
 };
 
 template <ContactLawModel... L>

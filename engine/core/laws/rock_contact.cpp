@@ -401,4 +401,20 @@ std::size_t RockContactLaw::bond_count(const History& h, BondState s) const {
   return static_cast<std::size_t>(std::count(h.state.begin(), h.state.end(), s));
 }
 
+double RockContactLaw::max_bond_utilisation(const PairStepInput& in, const History& h) const {
+  const Particles& p = in.particles;
+  const PairTopology& t = in.pairs;
+  double u = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (h.state[k] != BondState::intact) continue;
+    const std::int32_t a = t.i[k], b = t.j[k];
+    const double dx = p.x[a] - (p.x[b] + t.shift_x[k]);
+    const double dy = p.y[a] - (p.y[b] + t.shift_y[k]);
+    const double overlap = p.radius[a] + p.radius[b] - std::sqrt(dx * dx + dy * dy);
+    const double fn = h.kn_b[k] * (overlap - h.overlap0[k]);  // Eq. 2
+    u = std::max(u, bond_utilisation(fn, h.shear_b[k], h.moment_b[k], h.bond_constants(k), p_.bond.envelope));
+  }
+  return u;
+}
+
 }  // namespace dem

@@ -70,6 +70,8 @@ class RockContactLaw {
   std::size_t install_bonds(const PairStepInput& in, History& h, double max_gap,
                             const std::function<bool(std::int32_t, std::int32_t)>& may_bond) const;
   std::size_t bond_count(const History& h, BondState s) const;
+  // The largest bond_utilisation over the intact bonds at the current geometry (0 without).
+  double max_bond_utilisation(const PairStepInput& in, const History& h) const;
 
  private:
   template <bool kBonds, bool kRolling>

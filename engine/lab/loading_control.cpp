@@ -1,0 +1,31 @@
+#include "engine/lab/loading_control.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dem::lab {
+
+LoadingController::LoadingController(const LabSettings& s)
+    : adaptive_(s.loading == Loading::adaptive),
+      reference_(s.loading_speed),
+      largest_(s.loading == Loading::adaptive ? s.speed_factor * s.loading_speed : s.loading_speed),
+      slow_(s.slow_utilisation),
+      fast_(s.fast_utilisation),
+      calm_records_(s.calm_records),
+      // Start at the reference: the first point measures the specimen before it speeds up.
+      speed_(s.loading_speed) {}
+
+double LoadingController::update(double utilisation, std::int64_t new_failures) {
+  if (!adaptive_) return speed_;
+  since_failure_ = new_failures > 0 ? 0 : since_failure_ + 1;
+  double target = reference_;
+  if (since_failure_ >= calm_records_ && utilisation < slow_) {
+    // 1 at fast_ and below, 0 at slow_: the exponent of the speed ratio.
+    const double t = std::clamp((slow_ - utilisation) / (slow_ - fast_), 0.0, 1.0);
+    target = reference_ * std::pow(largest_ / reference_, t);
+  }
+  speed_ = std::min(target, 2.0 * speed_);
+  return speed_;
+}
+
+}  // namespace dem::lab

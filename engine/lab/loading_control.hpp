@@ -1,0 +1,47 @@
+#pragma once
+// The speed of the platens or shear walls of a quasi-static lab test.
+//
+// A quasi-static test must be slow where the specimen's response depends on the rate: where
+// bonds break, and the load they shed must find new paths before the next increment. Elsewhere
+// (the elastic rise before the first failure, the calm stretches between failures) a bonded
+// packing under local damping follows the load at any moderate speed. The adaptive control
+// therefore measures, at every curve point, how close the most loaded bond is to failure (its
+// utilisation, bond_utilisation of Eq. 8 and the normal cut-offs) and whether any bond broke:
+//   - a failure in the last interval, or fewer than calm_records points since one: the
+//     reference speed (loading_speed, the converged quasi-static speed);
+//   - otherwise the speed falls geometrically from speed_factor x loading_speed at utilisation
+//     <= fast_utilisation to loading_speed at >= slow_utilisation;
+//   - it rises by at most a factor 2 per point and drops at once.
+// This is the unbalanced-load idea of PFC's servo and YADE's unbalanced force, applied where it
+// matters for a bonded rock: not the mean imbalance of the packing, which stays small while a
+// single bond reaches its strength, but the margin of the weakest bond. Fixed loading returns
+// loading_speed always.
+#include <cstdint>
+
+#include "engine/lab/lab_test.hpp"
+
+namespace dem::lab {
+
+class LoadingController {
+ public:
+  explicit LoadingController(const LabSettings& s);
+
+  double speed() const { return speed_; }
+
+  // After a curve point: the utilisation of the most loaded intact bond and the number of
+  // bond failures since the previous point. Returns the speed for the next interval.
+  double update(double utilisation, std::int64_t new_failures);
+
+  // Whether update needs the utilisation (the fixed control ignores it, so callers can skip
+  // measuring it).
+  bool adaptive() const { return adaptive_; }
+
+ private:
+  bool adaptive_;
+  double reference_, largest_, slow_, fast_;
+  int calm_records_;
+  int since_failure_ = 0;
+  double speed_;
+};
+
+}  // namespace dem::lab

@@ -1,0 +1,91 @@
+// The adaptive loading control on scripted signals (engine/lab/loading_control.hpp): the speed
+// falls at once when bonds break or near failure, rises at most 2x per point in calm
+// stretches, and stays between loading_speed and speed_factor x loading_speed.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "common/errors.hpp"
+#include "engine/lab/loading_control.hpp"
+
+using namespace dem::lab;
+
+namespace {
+LabSettings adaptive(double factor = 8.0) {
+  LabSettings s;
+  s.loading = Loading::adaptive;
+  s.loading_speed = 0.05;
+  s.speed_factor = factor;
+  s.slow_utilisation = 0.9;
+  s.fast_utilisation = 0.6;
+  s.calm_records = 3;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("fixed loading never changes the speed", "[loading]") {
+  LabSettings s;
+  s.loading_speed = 0.02;
+  LoadingController c(s);
+  CHECK_FALSE(c.adaptive());
+  for (double u : {0.0, 0.5, 1.2}) CHECK(c.update(u, 0) == 0.02);
+  CHECK(c.update(0.1, 10) == 0.02);
+}
+
+TEST_CASE("adaptive loading starts at the reference and speeds up only after calm_records calm points", "[loading]") {
+  LoadingController c(adaptive());
+  CHECK(c.speed() == 0.05);
+  CHECK(c.update(0.1, 0) == 0.05);  // 1 calm point
+  CHECK(c.update(0.1, 0) == 0.05);  // 2
+  CHECK(c.update(0.1, 0) == Approx(0.10));  // 3: allowed, but at most doubling per point
+  CHECK(c.update(0.1, 0) == Approx(0.20));
+  CHECK(c.update(0.1, 0) == Approx(0.40));
+  CHECK(c.update(0.1, 0) == Approx(0.40));  // the cap: 8 x 0.05
+  CHECK(c.update(0.1, 0) == Approx(0.40));
+}
+
+TEST_CASE("a failure drops the speed to the reference at once and restarts the calm count", "[loading]") {
+  LoadingController c(adaptive());
+  for (int k = 0; k < 10; ++k) c.update(0.2, 0);
+  REQUIRE(c.speed() == Approx(0.40));
+  CHECK(c.update(0.2, 1) == 0.05);
+  CHECK(c.update(0.2, 0) == 0.05);
+  CHECK(c.update(0.2, 0) == 0.05);
+  CHECK(c.update(0.2, 0) == Approx(0.10));
+}
+
+TEST_CASE("the speed falls geometrically between fast_utilisation and slow_utilisation", "[loading]") {
+  for (double u : {0.6, 0.65, 0.75, 0.85, 0.9, 0.95}) {
+    LoadingController c(adaptive(16.0));
+    for (int k = 0; k < 20; ++k) c.update(0.0, 0);
+    REQUIRE(c.speed() == Approx(0.8));
+    // 16^t with t = (0.9 - u)/0.3 clipped to [0, 1]; a drop takes effect at once.
+    const double t = std::clamp((0.9 - u) / 0.3, 0.0, 1.0);
+    INFO("utilisation " << u);
+    CHECK(c.update(u, 0) == Approx(0.05 * std::pow(16.0, t)));
+  }
+}
+
+TEST_CASE("the speed never leaves [loading_speed, speed_factor x loading_speed] on a long scripted signal", "[loading]") {
+  LoadingController c(adaptive(8.0));
+  for (int k = 0; k < 2000; ++k) {
+    const double u = 0.5 + 0.5 * std::sin(0.07 * k);
+    const std::int64_t failures = (k % 97 == 0) ? 2 : 0;
+    const double v = c.update(u, failures);
+    REQUIRE(v >= 0.05);
+    REQUIRE(v <= 0.40 * (1 + 1e-12));
+    if (failures > 0 || u >= 0.9) REQUIRE(v == 0.05);
+  }
+}
+
+TEST_CASE("fast_utilisation must lie below slow_utilisation", "[loading]") {
+  LabSettings s = adaptive();
+  s.fast_utilisation = 0.95;
+  try {
+    validate(s, "lab");
+    FAIL("accepted");
+  } catch (const dem::InputError& e) {
+    CHECK(std::string(e.what()).find("fast_utilisation") != std::string::npos);
+    CHECK(std::string(e.what()).find("slow_utilisation") != std::string::npos);
+  }
+}
