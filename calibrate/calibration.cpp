@@ -16,10 +16,10 @@ namespace dem::calibrate {
 
 std::string result_words(int r) {
   switch (static_cast<nlopt::result>(r)) {
-    case nlopt::SUCCESS: return "success";
-    case nlopt::STOPVAL_REACHED: return "targets met";
+    case nlopt::SUCCESS:
+    case nlopt::STOPVAL_REACHED:
     case nlopt::FTOL_REACHED:
-    case nlopt::XTOL_REACHED: return "tolerance reached";
+    case nlopt::XTOL_REACHED: return "converged short of the targets";
     case nlopt::MAXEVAL_REACHED:
     case nlopt::MAXTIME_REACHED: return "budget exhausted";
     case nlopt::ROUNDOFF_LIMITED: return "roundoff-limited";
@@ -67,7 +67,7 @@ enum class Stop { none, targets_met, budget };
 class Driver {
  public:
   Driver(const CalibrationSpec& spec, const MacroModel& model, const CalibrationOptions& options)
-      : spec_(spec), options_(options), t0_(Clock::now()), evaluator_(spec, model, evaluator_options()) {}
+      : spec_(spec), model_(model), options_(options), t0_(Clock::now()), evaluator_(spec, model, evaluator_options()) {}
 
   CalibrationResult run() {
     CalibrationResult out;
@@ -104,9 +104,13 @@ class Driver {
     out.history = evaluator_.history();
     out.best = evaluator_.best();
     out.first_within = evaluator_.first_within_tolerance();
-    out.targets_met = out.best && out.history[static_cast<std::size_t>(*out.best)].within_tolerance;
-    if (out.targets_met || stop_ == Stop::targets_met)
-      out.result = "targets met";
+    out.training_met = out.best && out.history[static_cast<std::size_t>(*out.best)].within_tolerance;
+    if (out.best) out.holdout = check_holdout(out.history[static_cast<std::size_t>(*out.best)]);
+    out.targets_met = out.training_met && (!out.holdout || out.holdout->within_tolerance);
+    if (out.targets_met)
+      out.result = out.holdout ? "targets met" : "targets met (no holdout seeds)";
+    else if (out.training_met)
+      out.result = "targets met on the training seeds only";
     else if (stop_ == Stop::budget)
       out.result = "budget exhausted";
     else if (stalled_ || polished)
@@ -255,6 +259,21 @@ class Driver {
     return code;
   }
 
+  // The best point on seeds the fit never saw: a campaign of its own ("<name> holdout"), so its
+  // runs are stored and replayed like any other and never mix with the training evaluations.
+  std::optional<EvaluationRecord> check_holdout(const EvaluationRecord& best) {
+    if (spec_.holdout_seeds.empty() || (options_.stop && options_.stop->load())) return std::nullopt;
+    CalibrationSpec holdout = spec_;
+    holdout.seeds = spec_.holdout_seeds;
+    EvaluatorOptions o;
+    o.db = options_.db;
+    o.campaign_name = (options_.campaign_name.empty() ? spec_.name : options_.campaign_name) + " holdout";
+    o.threads = options_.threads;
+    o.stop = options_.stop;
+    Evaluator evaluator(holdout, model_, o);
+    return evaluator.evaluate(best.x, "holdout");
+  }
+
   static Eigen::VectorXd log_properties(const EvaluationRecord& r) {
     Eigen::VectorXd y(kPropertyCount);
     for (int k = 0; k < kPropertyCount; ++k) y[k] = std::log(r.mean[static_cast<std::size_t>(k)]);
@@ -322,6 +341,7 @@ class Driver {
   bool stalled_ = false;
 
   const CalibrationSpec& spec_;
+  MacroModel model_;
   CalibrationOptions options_;
   Clock::time_point t0_;
   Stop stop_ = Stop::none;

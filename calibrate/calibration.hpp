@@ -19,9 +19,10 @@
 
 namespace dem::calibrate {
 
-// NLopt's result codes in plain words: "success", "targets met" (stopval reached), "tolerance
-// reached" (ftol/xtol), "budget exhausted" (maxeval/maxtime), "roundoff-limited", "forced stop",
-// "failure" (failure, invalid arguments, out of memory).
+// NLopt's result codes in plain words for a run that did not meet its targets: "converged
+// short of the targets" (success, ftol/xtol), "budget exhausted" (maxeval/maxtime),
+// "roundoff-limited", "forced stop", "failure" (failure, invalid arguments, out of memory).
+// Never "success": whether the targets are met is the calibration's word, not NLopt's.
 std::string result_words(int nlopt_result);
 
 struct Progress {
@@ -46,8 +47,12 @@ struct CalibrationResult {
   std::vector<EvaluationRecord> history;
   std::optional<int> best;            // index into history (a successful evaluation)
   std::optional<int> first_within;    // the first evaluation with every target met
-  bool targets_met = false;           // the best point meets every tolerance
-  std::string result;                 // plain words (see result_words), or "targets met"
+  // The best point run once more on the spec's holdout seeds (absent: no holdout seeds, no
+  // successful evaluation, or interrupted first).
+  std::optional<EvaluationRecord> holdout;
+  bool training_met = false;          // the best point meets every tolerance on the training seeds
+  bool targets_met = false;           // ... and on the holdout seeds (training_met when there are none)
+  std::string result;                 // plain words: see calibration_words
   std::string detail;                 // e.g. "LN_BOBYQA: XTOL_REACHED after 23 calls"
   double wall_s = 0;
   std::int64_t model_calls = 0;       // test runs executed in this session

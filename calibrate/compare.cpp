@@ -8,19 +8,13 @@
 #include "calibrate/evaluator.hpp"
 #include "calibrate/parameter_space.hpp"
 
+#include "common/format.hpp"
+
 namespace dem::calibrate {
 
 namespace {
 
-std::string format(const char* fmt, double v) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, fmt, v);
-  return buffer;
-}
 
-std::string pad(const std::string& s, std::size_t width) {
-  return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' ');
-}
 
 std::string on_bounds(const CalibrationSpec& spec, const EvaluationRecord& best) {
   constexpr double kEdge = 1e-3;
@@ -85,12 +79,12 @@ std::vector<CompareRow> compare_algorithms(const CalibrationSpec& spec, const Ma
 
 std::string compare_table(const std::vector<CompareRow>& rows) {
   std::ostringstream out;
-  out << pad("Algorithm", 15) << pad("Start", 7) << pad("Evaluations", 13) << pad("To target", 11)
-      << pad("Wall s", 9) << pad("Best obj", 11) << pad("Result", 19) << "Failure mode\n";
+  out << pad_cell("Algorithm", 15) << pad_cell("Start", 7) << pad_cell("Evaluations", 13) << pad_cell("To target", 11)
+      << pad_cell("Wall s", 9) << pad_cell("Best obj", 11) << pad_cell("Result", 19) << "Failure mode\n";
   for (const auto& r : rows) {
-    out << pad(name(r.algorithm), 15) << pad(std::to_string(r.start), 7) << pad(std::to_string(r.evaluations), 13)
-        << pad(r.to_target > 0 ? std::to_string(r.to_target) : "-", 11) << pad(format("%.1f", r.wall_s), 9)
-        << pad(format("%.3g", r.best_objective), 11) << pad(r.result, 19) << r.failure_mode << "\n";
+    out << pad_cell(name(r.algorithm), 15) << pad_cell(std::to_string(r.start), 7) << pad_cell(std::to_string(r.evaluations), 13)
+        << pad_cell(r.to_target > 0 ? std::to_string(r.to_target) : "-", 11) << pad_cell(format_printf("%.1f", r.wall_s), 9)
+        << pad_cell(format_printf("%.3g", r.best_objective), 11) << pad_cell(r.result, 19) << r.failure_mode << "\n";
   }
   // Per algorithm: success rate and the median evaluations to target.
   std::map<std::string, std::vector<int>> successes;
@@ -106,10 +100,10 @@ std::string compare_table(const std::vector<CompareRow>& rows) {
   for (const auto& n : order) {
     auto v = successes[n];
     std::sort(v.begin(), v.end());
-    out << pad(n, 15) << v.size() << "/" << totals[n] << " starts met the targets";
+    out << pad_cell(n, 15) << v.size() << "/" << totals[n] << " starts met the targets";
     if (!v.empty()) {
       const double median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-      out << ", median " << format("%g", median) << " evaluations (min " << v.front() << ", max " << v.back() << ")";
+      out << ", median " << format_printf("%g", median) << " evaluations (min " << v.front() << ", max " << v.back() << ")";
     }
     out << "\n";
   }

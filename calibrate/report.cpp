@@ -15,17 +15,15 @@
 #include <stdexcept>
 
 #include "common/errors.hpp"
+#include "common/statistics.hpp"
 #include "plot/chart.hpp"
+
+#include "common/format.hpp"
 
 namespace dem::calibrate {
 
 namespace {
 
-std::string format(const char* fmt, double v) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, fmt, v);
-  return buffer;
-}
 
 // Value in the table's unit: GPa for E, MPa for strengths, - for nu.
 struct Unit {
@@ -45,20 +43,17 @@ Unit unit(Property p) {
 std::string with_unit(Property p, double v, const char* fmt = "%.4g") {
   const Unit u = unit(p);
   if (!std::isfinite(v)) return "-";
-  std::string s = format(fmt, v / u.scale);
+  std::string s = format_printf(fmt, v / u.scale);
   if (*u.name) s += std::string(" ") + u.name;
   return s;
 }
 
-std::string pad(const std::string& s, std::size_t width) {
-  return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' ');
-}
 
 std::string duration(double s) {
   if (s < 0) return "?";
-  if (s < 120) return format("%.1f s", s);
-  if (s < 7200) return format("%.1f min", s / 60);
-  return format("%.2f h", s / 3600);
+  if (s < 120) return format_printf("%.1f s", s);
+  if (s < 7200) return format_printf("%.1f min", s / 60);
+  return format_printf("%.2f h", s / 3600);
 }
 
 const EvaluationRecord* best_record(const CalibrationResult& r) {
@@ -66,6 +61,35 @@ const EvaluationRecord* best_record(const CalibrationResult& r) {
 }
 
 nlohmann::json nullable(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+// Standard error of a property's mean over the n seeds of an evaluation, and the 95 % half-width.
+double standard_error(const EvaluationRecord& r, int k, std::size_t n) {
+  return n > 0 ? r.scatter[static_cast<std::size_t>(k)] / std::sqrt(static_cast<double>(n)) : 0.0;
+}
+double ci95(const EvaluationRecord& r, int k, std::size_t n) {
+  return n > 1 ? student_t_975(n - 1) * standard_error(r, k, n) : 0.0;
+}
+
+// One property of one evaluation over its n seeds: {dem, scatter, se, ci95, rel_error, within_tolerance}.
+nlohmann::json property_json(const EvaluationRecord& r, int k, std::size_t n, const Target& t) {
+  return {{"dem", nullable(r.mean[static_cast<std::size_t>(k)])},
+          {"scatter", nullable(r.scatter[static_cast<std::size_t>(k)])},
+          {"se", nullable(standard_error(r, k, n))},
+          {"ci95", nullable(ci95(r, k, n))},
+          {"rel_error", nullable(r.rel_error[static_cast<std::size_t>(k)])},
+          {"within_tolerance", within_tolerance(r.rel_error[static_cast<std::size_t>(k)], t)}};
+}
+
+// {property: property_json} of the holdout check, or null without one.
+nlohmann::json holdout_json(const CalibrationSpec& spec, const CalibrationResult& result) {
+  if (!result.holdout || !result.holdout->ok) return nullptr;
+  nlohmann::json j = {{"seeds", spec.holdout_seeds}};
+  for (Property p : kProperties) {
+    const int k = static_cast<int>(p);
+    j[name(p)] = property_json(*result.holdout, k, spec.holdout_seeds.size(), spec.targets[static_cast<std::size_t>(k)]);
+  }
+  return j;
+}
 
 }  // namespace
 
@@ -77,12 +101,9 @@ nlohmann::json summary_json(const CalibrationSpec& spec, const CalibrationResult
     const Target& t = spec.targets[static_cast<std::size_t>(k)];
     nlohmann::json j = {{"target", t.value}, {"tolerance", t.tolerance}};
     if (best) {
-      j["dem"] = nullable(best->mean[k]);
-      j["scatter"] = nullable(best->scatter[k]);
-      j["rel_error"] = nullable(best->rel_error[k]);
-      j["within_tolerance"] = within_tolerance(best->rel_error[k], t);
+      j.update(property_json(*best, k, spec.seeds.size(), t));
     } else {
-      j["dem"] = j["scatter"] = j["rel_error"] = nullptr;
+      j["dem"] = j["scatter"] = j["se"] = j["ci95"] = j["rel_error"] = nullptr;
       j["within_tolerance"] = false;
     }
     properties[name(p)] = j;
@@ -95,6 +116,8 @@ nlohmann::json summary_json(const CalibrationSpec& spec, const CalibrationResult
           {"wall_s", result.wall_s},
           {"result", result.result},
           {"targets_met", result.targets_met},
+          {"training_met", result.training_met},
+          {"holdout", holdout_json(spec, result)},
           {"best_evaluation", best ? nlohmann::json(best->index + 1) : nlohmann::json(nullptr)},
           {"model_calls", result.model_calls},
           {"replayed", result.replayed},
@@ -112,10 +135,7 @@ nlohmann::json calibrated_json(const CalibrationSpec& spec, const CalibrationRes
     const int k = static_cast<int>(p);
     const Target& t = spec.targets[static_cast<std::size_t>(k)];
     targets[name(p)] = {{"value", t.value}, {"tolerance", t.tolerance}, {"weight", t.weight}};
-    achieved[name(p)] = {{"dem", best->mean[k]},
-                         {"scatter", best->scatter[k]},
-                         {"rel_error", best->rel_error[k]},
-                         {"within_tolerance", within_tolerance(best->rel_error[k], t)}};
+    achieved[name(p)] = property_json(*best, k, spec.seeds.size(), t);
   }
   nlohmann::json free = nlohmann::json::array();
   for (const auto& f : spec.free) free.push_back(f.name);
@@ -125,13 +145,16 @@ nlohmann::json calibrated_json(const CalibrationSpec& spec, const CalibrationRes
                       {"code", to_json(code_identity())},
                       {"targets", targets},
                       {"achieved", achieved},
+                      {"holdout", holdout_json(spec, result)},
                       {"free", free},
                       {"seeds", spec.seeds},
+                      {"holdout_seeds", spec.holdout_seeds},
                       {"algorithm", name(spec.algorithm.name)},
                       {"evaluations", result.history.size()},
                       {"best_evaluation", best->index + 1},
                       {"result", result.result},
                       {"targets_met", result.targets_met},
+                      {"training_met", result.training_met},
                       {"detail", result.detail}};
   return j;
 }
@@ -236,7 +259,7 @@ void write_history_chart(const CalibrationSpec& spec, const CalibrationResult& r
   const double last = result.history.empty() ? 1.0 : static_cast<double>(result.history.size());
   for (double tol : tolerances) {
     plot::Series line;
-    line.label = "tolerance " + format("%g", tol * 100) + " %";
+    line.label = "tolerance " + format_printf("%g", tol * 100) + " %";
     line.x = {1.0, std::max(last, 2.0)};
     line.y = {tol * 100, tol * 100};
     line.dashed = true;
@@ -262,26 +285,44 @@ std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& 
   std::ostringstream out;
   out << "Calibration '" << spec.name << "' (" << name(spec.algorithm.name) << ", " << spec.seeds.size()
       << " packing seeds)\n\n";
-  out << pad("Property", 27) << pad("Target", 12) << pad("DEM mean", 12) << pad("Seed scatter", 14)
-      << pad("Error %", 9) << "Within tolerance\n";
+  const EvaluationRecord* holdout = result.holdout && result.holdout->ok ? &*result.holdout : nullptr;
+  out << pad_cell("Property", 27) << pad_cell("Target", 12) << pad_cell("DEM mean", 12) << pad_cell("Seed scatter", 14)
+      << pad_cell("Std error", 12) << pad_cell("Error %", 9) << pad_cell("Within tolerance", 22);
+  if (holdout) out << pad_cell("Holdout mean", 14) << pad_cell("Std error", 12) << pad_cell("Error %", 9) << "Within";
+  out << "\n";
   for (Property p : kProperties) {
     const int k = static_cast<int>(p);
     const Target& t = spec.targets[static_cast<std::size_t>(k)];
-    out << pad(label(p), 27) << pad(with_unit(p, t.value), 12);
+    out << pad_cell(label(p), 27) << pad_cell(with_unit(p, t.value), 12);
     if (best) {
-      out << pad(with_unit(p, best->mean[k]), 12) << pad(with_unit(p, best->scatter[k], "%.2g"), 14)
-          << pad(format("%+.2f", best->rel_error[k] * 100), 9)
-          << (within_tolerance(best->rel_error[k], t) ? "yes" : "no") << " (+-" << format("%g", t.tolerance * 100)
-          << " %)\n";
+      out << pad_cell(with_unit(p, best->mean[k]), 12) << pad_cell(with_unit(p, best->scatter[k], "%.2g"), 14)
+          << pad_cell(with_unit(p, standard_error(*best, k, spec.seeds.size()), "%.2g"), 12)
+          << pad_cell(format_printf("%+.2f", best->rel_error[k] * 100), 9)
+          << pad_cell(std::string(within_tolerance(best->rel_error[k], t) ? "yes" : "no") + " (+-" +
+                     format_printf("%g", t.tolerance * 100) + " %)",
+                 22);
+      if (holdout)
+        out << pad_cell(with_unit(p, holdout->mean[k]), 14)
+            << pad_cell(with_unit(p, standard_error(*holdout, k, spec.holdout_seeds.size()), "%.2g"), 12)
+            << pad_cell(format_printf("%+.2f", holdout->rel_error[k] * 100), 9)
+            << (within_tolerance(holdout->rel_error[k], t) ? "yes" : "no");
+      out << "\n";
     } else {
-      out << pad("-", 12) << pad("-", 14) << pad("-", 9) << "no\n";
+      out << pad_cell("-", 12) << pad_cell("-", 14) << pad_cell("-", 12) << pad_cell("-", 9) << "no\n";
     }
+  }
+  if (holdout) {
+    out << "\nHoldout: the calibrated point on " << spec.holdout_seeds.size() << " packing seeds the fit never saw (";
+    for (std::size_t i = 0; i < spec.holdout_seeds.size(); ++i) out << (i ? ", " : "") << spec.holdout_seeds[i];
+    out << "); a training-holdout difference under two standard errors is seed noise.\n";
+  } else if (spec.holdout_seeds.empty()) {
+    out << "\nNo holdout seeds: the targets are checked on the training seeds only.\n";
   }
   if (best) {
     out << "\nCalibrated parameters (evaluation #" << best->index + 1 << "):\n";
     for (const auto& f : spec.free)
-      out << "  " << pad(f.name, 27) << format("%.6g", lab::get_param(best->params, f.name)) << "   [" << format("%.3g", f.min)
-          << ", " << format("%.3g", f.max) << ", " << name(f.scale) << "]\n";
+      out << "  " << pad_cell(f.name, 27) << format_printf("%.6g", lab::get_param(best->params, f.name)) << "   [" << format_printf("%.3g", f.min)
+          << ", " << format_printf("%.3g", f.max) << ", " << name(f.scale) << "]\n";
   }
   out << "\nEvaluations: " << result.history.size() << " (" << result.replayed << " replayed from the database, "
       << result.model_calls << " test runs executed)\n";
@@ -298,13 +339,13 @@ std::string progress_line(const Progress& p) {
   out << ":";
   if (r.ok) {
     for (Property prop : kProperties)
-      out << " " << name(prop) << " " << format("%+.1f%%", r.rel_error[static_cast<std::size_t>(prop)] * 100);
-    out << " | obj " << format("%.3g", r.objective) << (r.within_tolerance ? " (within tolerance)" : "");
+      out << " " << name(prop) << " " << format_printf("%+.1f%%", r.rel_error[static_cast<std::size_t>(prop)] * 100);
+    out << " | obj " << format_printf("%.3g", r.objective) << (r.within_tolerance ? " (within tolerance)" : "");
   } else {
-    out << " FAILED: " << r.error << " | penalty " << format("%.3g", r.objective);
+    out << " FAILED: " << r.error << " | penalty " << format_printf("%.3g", r.objective);
   }
   if (p.best)
-    out << " | best #" << p.best->index + 1 << " " << format("%.3g", p.best->objective);
+    out << " | best #" << p.best->index + 1 << " " << format_printf("%.3g", p.best->objective);
   out << " | " << duration(p.elapsed_s);
   if (p.eta_s >= 0) out << ", ETA " << duration(p.eta_s);
   return out.str();

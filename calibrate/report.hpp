@@ -12,15 +12,17 @@
 
 namespace dem::calibrate {
 
-// {"properties": {"E": {"target", "dem", "scatter", "rel_error", "tolerance", "within_tolerance"},
-//  "nu": ..., "ucs": ..., "tensile": ...}, "evaluations": n, "wall_s": t, "result": "...",
-//  "targets_met", "best_evaluation" (1-based), "model_calls", "replayed", "parameters" (free values)}.
+// {"properties": {"E": {"target", "dem", "scatter", "se", "ci95", "rel_error", "tolerance",
+//  "within_tolerance"}, "nu": ..., "ucs": ..., "tensile": ...}, "evaluations": n, "wall_s": t,
+//  "result": "...", "targets_met" (on the holdout seeds), "training_met", "holdout": {"seeds",
+//  "E": {"dem", "scatter", "se", "ci95", "rel_error", "within_tolerance"}, ...} or null,
+//  "best_evaluation" (1-based), "model_calls", "replayed", "parameters" (free values)}.
 // SI units. Without a successful evaluation dem, scatter and rel_error are null.
 nlohmann::json summary_json(const CalibrationSpec& spec, const CalibrationResult& result);
 
 // {"parameters": to_json(best parameters), "calibration": {"name", "spec_hash", "code_version",
-// "targets", "achieved", "free", "seeds", "algorithm", "evaluations", "best_evaluation", "result",
-// "targets_met", "detail"}}: the form `study` reads (study/campaign.hpp resolve_parameters takes a
+// "targets", "achieved", "holdout", "free", "seeds", "holdout_seeds", "algorithm", "evaluations",
+// "best_evaluation", "result", "targets_met", "training_met", "detail"}}: the form `study` reads (study/campaign.hpp resolve_parameters takes a
 // "parameters" member). Throws std::runtime_error when no evaluation succeeded.
 nlohmann::json calibrated_json(const CalibrationSpec& spec, const CalibrationResult& result);
 

@@ -202,18 +202,18 @@ void check_sample_sizes(const CalibrationSpec& s) {
   lab::lab_test("brazilian", "samples").complete_spec(test_spec(s, "brazilian"), "samples.brazilian");
 }
 
-std::vector<std::uint64_t> parse_seeds(const json& j) {
+std::vector<std::uint64_t> parse_seeds(const json& j, const std::string& field = "seeds") {
   std::vector<std::uint64_t> out;
   if (j.is_number_integer()) {  // a count: seeds 1..K
     const auto k = j.get<std::int64_t>();
-    require(k >= 1 && k <= 64, "seeds", "a seed count in [1, 64] or a list of seeds", static_cast<double>(k));
+    require(k >= 1 && k <= 64, field, "a seed count in [1, 64] or a list of seeds", static_cast<double>(k));
     for (std::int64_t i = 1; i <= k; ++i) out.push_back(static_cast<std::uint64_t>(i));
     return out;
   }
   if (!j.is_array() || j.empty() || j.size() > 64)
-    fail("seeds", "expected a list of 1 to 64 packing seeds (non-negative integers) or a count (got " + show(j) + ")");
+    fail(field, "expected a list of 1 to 64 packing seeds (non-negative integers) or a count (got " + show(j) + ")");
   for (std::size_t i = 0; i < j.size(); ++i) {
-    const std::string path = "seeds[" + std::to_string(i) + "]";
+    const std::string path = field + "[" + std::to_string(i) + "]";
     if (!j[i].is_number_integer() || j[i].get<std::int64_t>() < 0)
       fail(path, "expected a non-negative integer (got " + show(j[i]) + ")");
     const auto seed = j[i].get<std::uint64_t>();
@@ -221,6 +221,12 @@ std::vector<std::uint64_t> parse_seeds(const json& j) {
     out.push_back(seed);
   }
   return out;
+}
+
+// Holdout seeds: a list as "seeds", or [] for no holdout check.
+std::vector<std::uint64_t> parse_holdout_seeds(const json& j) {
+  if (j.is_array() && j.empty()) return {};
+  return parse_seeds(j, "holdout_seeds");
 }
 
 // The knobs a convergence study chooses (loading_speed, dt_factor, local_damping): the "lab"
@@ -354,8 +360,8 @@ void parse_budget(const json& j, Budget& b) {
 }  // namespace
 
 CalibrationSpec parse_spec(const json& j) {
-  ObjectReader r(j, "", {"name", "description", "targets", "free", "fixed", "samples", "seeds", "lab", "algorithm",
-                         "scaling_start", "budget"});
+  ObjectReader r(j, "", {"name", "description", "targets", "free", "fixed", "samples", "seeds", "holdout_seeds", "lab",
+                         "algorithm", "scaling_start", "budget"});
   CalibrationSpec s;
   s.name = r.string("name", s.name);
   if (s.name.empty()) fail("name", "must not be empty (it names the campaign in the database)");
@@ -369,6 +375,11 @@ CalibrationSpec parse_spec(const json& j) {
   for (const auto& f : s.free) lab::set_param(s.base, f.name, f.start);
   if (r.has("samples")) parse_samples(r.at("samples"), s);
   if (r.has("seeds")) s.seeds = parse_seeds(r.at("seeds"));
+  if (r.has("holdout_seeds")) s.holdout_seeds = parse_holdout_seeds(r.at("holdout_seeds"));
+  for (std::size_t i = 0; i < s.holdout_seeds.size(); ++i)
+    if (std::find(s.seeds.begin(), s.seeds.end(), s.holdout_seeds[i]) != s.seeds.end())
+      fail("holdout_seeds[" + std::to_string(i) + "]",
+           "seed " + std::to_string(s.holdout_seeds[i]) + " is also a training seed (\"seeds\"): a holdout seed must be unseen");
   if (r.has("lab")) parse_lab(r.at("lab"), s);
   for (const std::string test : {"ucs", "brazilian"})
     lab::lab_test(test, "spec").check(s.base, test_spec(s, test), test == "ucs" ? s.lab_ucs : s.lab_brazilian,
@@ -439,6 +450,7 @@ json to_json(const CalibrationSpec& s) {
       {"fixed", s.fixed},
       {"samples", {{"ucs", test_spec(s, "ucs")}, {"brazilian", test_spec(s, "brazilian")}}},
       {"seeds", s.seeds},
+      {"holdout_seeds", s.holdout_seeds},
       {"lab",
        {{"ucs", test_knobs_json(s.lab_ucs)},
         {"brazilian", test_knobs_json(s.lab_brazilian)},
@@ -463,6 +475,7 @@ json identity_json(const CalibrationSpec& s) {
   json j = to_json(s);
   j.erase("budget");
   j.erase("description");
+  j.erase("holdout_seeds");  // checked after the fit: changes no evaluation
   j["lab"].erase("cache_dir");
   return j;
 }

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/paths.hpp"
 #include "engine/lab/brazilian.hpp"
 #include "engine/lab/converged_settings.hpp"
 #include "engine/lab/lab_test.hpp"
@@ -94,12 +95,15 @@ struct CalibrationSpec {
   lab::UcsSpec ucs;              // the uniaxial specimen (registry test "ucs")
   lab::BrazilianSpec brazilian;  // the Brazilian disk (registry test "brazilian")
   std::vector<std::uint64_t> seeds = {1, 2, 3};  // packing seeds, the same at every evaluation
+  // Packing seeds the fit never sees: the best point is run on them once at the end, and
+  // "targets met" means met there (empty: no check, and the result says so).
+  std::vector<std::uint64_t> holdout_seeds = {101, 102, 103};
   // Per test, since the converged loading rate, step and damping differ between them; the
   // "lab" section sets both, its "ucs" / "brazilian" objects one.
   lab::LabSettings lab_ucs, lab_brazilian;
   // What the file set itself: apply_converged_settings keeps those.
   lab::GivenLabFields given_ucs, given_brazilian;
-  std::string cache_dir = "results/sample-cache";  // sample cache: changes no result
+  std::string cache_dir{kSampleCache};  // sample cache: changes no result
   AlgorithmSpec algorithm;
   ScalingStart scaling;
   Budget budget;

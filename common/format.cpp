@@ -1,6 +1,7 @@
 #include "common/format.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include <fmt/format.h>
 
@@ -28,6 +29,16 @@ std::string format_quantity(double v, const std::string& unit, int significant) 
 
 std::string format_percent(double fraction, int decimals) {
   return fmt::format("{:+.{}f}%", 100.0 * fraction, decimals);
+}
+
+std::string format_printf(const char* conversion, double v) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, conversion, v);
+  return buffer;
+}
+
+std::string pad_cell(const std::string& s, std::size_t width) {
+  return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' ');
 }
 
 }  // namespace dem

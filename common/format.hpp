@@ -14,4 +14,10 @@ std::string format_quantity(double v, const std::string& unit, int significant =
 // Percent with a sign: 0.0213 -> "+2.13%".
 std::string format_percent(double fraction, int decimals = 2);
 
+// One number through a printf conversion ("%+.2f", "%.4g"): for fixed-layout tables.
+std::string format_printf(const char* conversion, double v);
+
+// s padded with spaces to width (one space after it when it is as wide or wider): a table cell.
+std::string pad_cell(const std::string& s, std::size_t width);
+
 }  // namespace dem

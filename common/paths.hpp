@@ -10,4 +10,8 @@ namespace dem {
 // <source tree>/relative.
 std::filesystem::path project_path(std::string_view relative);
 
+// Where `dem lab`, `dem converge` and `calibrate` keep generated packings unless told otherwise
+// (`study` keeps them beside its database). A cache changes no result, only the time to get one.
+inline constexpr std::string_view kSampleCache = "results/sample-cache";
+
 }  // namespace dem

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/paths.hpp"
 #include "converge/chart.hpp"
 #include "converge/convergence.hpp"
 #include "engine/lab/quasi_static.hpp"
@@ -33,7 +34,7 @@ struct ConvergeOptions {
   std::optional<double> reference;
   std::string db = "results/dem.sqlite";
   std::string out = "results/convergence";
-  std::string cache = "results/samples";
+  std::string cache{kSampleCache};
   double tolerance = 0.02;
   double max_dt_factor = converge::kMaxChosenDtFactor;
   double threshold = lab::kQuasiStaticInertialNumber;

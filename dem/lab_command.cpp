@@ -50,7 +50,7 @@ struct LabOptions {
   std::string converged = project_path("campaigns/converged").string();
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   int threads = 1;
-  std::string cache = "results/sample-cache";
+  std::string cache{kSampleCache};
   std::string snapshots;
   bool json = false;
 };

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "store/results_db.hpp"
+#include "store/run_queue.hpp"
 
 namespace dem::study {
 
@@ -18,7 +19,8 @@ std::string format_result(const store::QueryResult& result, Format format);
 
 // Campaigns with their run counts by state (queued, running, stale = running with a heartbeat
 // older than stale_after_s, complete, failed).
-std::string list_campaigns(const store::ResultsDb& db, Format format, double stale_after_s = 60);
+std::string list_campaigns(const store::ResultsDb& db, Format format,
+                           double stale_after_s = store::QueuePolicy{}.stale_after_s);
 
 // One run: its row, parameters, outcomes, series (with point counts), event counts by type,
 // artifacts. Text or JSON (csv is refused).

@@ -5,6 +5,7 @@ dem_add_test_suite(calibrate_unit_tests LABEL unit
     objective_test.cpp
     evaluator_test.cpp
     optimiser_test.cpp
+    holdout_test.cpp
     polish_test.cpp
     report_test.cpp
     cli_test.cpp

@@ -76,11 +76,12 @@ TEST_CASE("per-seed mean and sample standard deviation", "[calibrate][objective]
   CHECK_THAT(sample_sd({1e9 + 1, 1e9 + 2, 1e9 + 3}), WithinRel(1.0, 1e-9));
 }
 
-TEST_CASE("NLopt result codes in plain words", "[calibrate][objective]") {
-  CHECK(result_words(nlopt::SUCCESS) == "success");
-  CHECK(result_words(nlopt::STOPVAL_REACHED) == "targets met");
-  CHECK(result_words(nlopt::FTOL_REACHED) == "tolerance reached");
-  CHECK(result_words(nlopt::XTOL_REACHED) == "tolerance reached");
+TEST_CASE("NLopt result codes in plain words, never \"success\" for a run short of its targets",
+          "[calibrate][objective]") {
+  CHECK(result_words(nlopt::SUCCESS) == "converged short of the targets");
+  CHECK(result_words(nlopt::STOPVAL_REACHED) == "converged short of the targets");
+  CHECK(result_words(nlopt::FTOL_REACHED) == "converged short of the targets");
+  CHECK(result_words(nlopt::XTOL_REACHED) == "converged short of the targets");
   CHECK(result_words(nlopt::MAXEVAL_REACHED) == "budget exhausted");
   CHECK(result_words(nlopt::MAXTIME_REACHED) == "budget exhausted");
   CHECK(result_words(nlopt::ROUNDOFF_LIMITED) == "roundoff-limited");

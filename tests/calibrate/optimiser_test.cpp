@@ -63,8 +63,9 @@ TEST_CASE("COBYLA and Nelder-Mead run to a plain-words result", "[calibrate][opt
     spec.budget.max_evaluations = 150;
     const CalibrationResult r = run_calibration(spec, fake_macro_model());
     CHECK(r.best.has_value());
-    const std::vector<std::string> words = {"targets met", "tolerance reached", "budget exhausted", "roundoff-limited",
-                                            "success", "forced stop", "failure"};
+    const std::vector<std::string> words = {"targets met", "targets met on the training seeds only",
+                                            "converged short of the targets", "budget exhausted", "stalled",
+                                            "roundoff-limited", "forced stop", "failure"};
     CHECK(std::find(words.begin(), words.end(), r.result) != words.end());
     CHECK(r.history.size() <= 150);
   }
@@ -193,12 +194,19 @@ TEST_CASE("resuming replays the finished evaluations without a model call and co
   CountingModel first;
   const CalibrationResult a = run_calibration(spec, first.model(), o);
   CHECK(a.history.size() == 8);
-  CHECK(first.count() == 8 * 6);
+  // 3 seeds x 2 tests per evaluation, and the best point once on the 3 holdout seeds
+  const int holdout_runs = static_cast<int>(spec.holdout_seeds.size()) * 2;
+  CHECK(first.count() == 8 * 6 + holdout_runs);
+  REQUIRE(a.holdout.has_value());
+  CHECK(a.holdout->phase == "holdout");
 
   CountingModel second;  // same spec, same budget: everything replayed
   const CalibrationResult b = run_calibration(spec, second.model(), o);
-  CHECK(second.count() == 0);
+  CHECK(second.count() == 0);  // the holdout runs are stored too
   CHECK(b.replayed == 8);
+  REQUIRE(b.holdout.has_value());
+  CHECK(b.holdout->replayed);
+  CHECK(b.holdout->mean == a.holdout->mean);
   REQUIRE(b.history.size() == a.history.size());
   for (std::size_t i = 0; i < a.history.size(); ++i) {
     CHECK(b.history[i].x == a.history[i].x);
@@ -210,7 +218,7 @@ TEST_CASE("resuming replays the finished evaluations without a model call and co
   const CalibrationResult c = run_calibration(spec, third.model(), o);
   CHECK(c.replayed == 8);
   CHECK(c.targets_met);
-  CHECK(third.count() == static_cast<int>(c.history.size() - 8) * 6);
+  CHECK(third.count() == static_cast<int>(c.history.size() - 8) * 6 + holdout_runs);
   for (std::size_t i = 0; i < 8; ++i) CHECK(c.history[i].objective == a.history[i].objective);
   // the uninterrupted calibration makes the same evaluations
   const CalibrationResult fresh = run_calibration(spec, fake_macro_model());
@@ -275,6 +283,7 @@ TEST_CASE("compare runs every algorithm from every start", "[calibrate][optimise
   const auto j = compare_json(rows);
   CHECK(j.at("runs").size() == 6);
   CHECK(j.at("runs")[0].contains("failure_mode"));
-  // each run is its own calibration campaign
-  CHECK(db.query("SELECT COUNT(*) FROM campaigns").rows[0][0] == 6);
+  // each run is its own calibration campaign, with its holdout check as a campaign beside it
+  CHECK(db.query("SELECT COUNT(*) FROM campaigns").rows[0][0] == 12);
+  CHECK(db.query("SELECT COUNT(*) FROM campaigns WHERE name LIKE '% holdout'").rows[0][0] == 6);
 }

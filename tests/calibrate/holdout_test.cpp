@@ -1,0 +1,115 @@
+// The holdout check: the calibrated point run once more on packing seeds the fit never saw, and
+// the result words that follow from it.
+#include <cmath>
+#include <fstream>
+
+#include <catch2/catch.hpp>
+
+#include "calibrate/calibration.hpp"
+#include "calibrate/fake_model.hpp"
+#include "calibrate/report.hpp"
+#include "calibrate/spec.hpp"
+#include "calibrate_test_support.hpp"
+#include "common/errors.hpp"
+
+using Catch::Matchers::Contains;
+using namespace dem::calibrate;
+
+namespace {
+
+// The fake model with every seed from 100 on giving a UCS `bias` times higher: packings the
+// fit never saw behave differently, as a fit to seed noise would find.
+MacroModel biased_for_new_seeds(double bias, double noise) {
+  MacroModel m = fake_macro_model(FakeModelOptions{noise});
+  auto inner = m.run;
+  m.id += "-biased";
+  m.run = [inner, bias](LabTest t, const dem::lab::MicroParams& p, std::uint64_t seed) {
+    TestOutcome o = inner(t, p, seed);
+    if (seed >= 100 && t == LabTest::uniaxial) o.values["ucs"] *= bias;
+    return o;
+  };
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("the shipped spec checks its fit on three unseen seeds", "[calibrate][holdout]") {
+  const CalibrationSpec s = calibrate_test::shipped_spec();
+  REQUIRE(s.holdout_seeds.size() >= 3);
+  for (auto seed : s.holdout_seeds) CHECK(std::find(s.seeds.begin(), s.seeds.end(), seed) == s.seeds.end());
+}
+
+TEST_CASE("a fit that holds on the holdout seeds is 'targets met'", "[calibrate][holdout]") {
+  CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationResult r = run_calibration(spec, fake_macro_model(FakeModelOptions{0.0}));
+  REQUIRE(r.holdout.has_value());
+  CHECK(r.training_met);
+  CHECK(r.targets_met);
+  CHECK(r.result == "targets met");
+  // noise-free: the unseen seeds give the training means exactly
+  CHECK(r.holdout->mean == r.history.at(static_cast<std::size_t>(*r.best)).mean);
+  CHECK(r.holdout->phase == "holdout");
+}
+
+TEST_CASE("a fit that fails on the holdout seeds says so and is not 'targets met'", "[calibrate][holdout]") {
+  CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationResult r = run_calibration(spec, biased_for_new_seeds(1.10, 0.0));
+  REQUIRE(r.holdout.has_value());
+  CHECK(r.training_met);
+  CHECK_FALSE(r.targets_met);
+  CHECK(r.result == "targets met on the training seeds only");
+  const auto& best = r.history.at(static_cast<std::size_t>(*r.best));
+  const auto ucs = static_cast<std::size_t>(Property::ucs);
+  // (1.1 m - t) / t = 1.1 (1 + e) - 1
+  CHECK(r.holdout->rel_error[ucs] == Approx(1.1 * (1 + best.rel_error[ucs]) - 1).epsilon(1e-12));
+  CHECK(r.holdout->rel_error[0] == Approx(best.rel_error[0]).epsilon(1e-12));
+
+  const nlohmann::json j = summary_json(spec, r);
+  CHECK(j["targets_met"] == false);
+  CHECK(j["training_met"] == true);
+  CHECK(j["holdout"]["ucs"]["within_tolerance"] == false);
+  CHECK(j["holdout"]["E"]["within_tolerance"] == true);
+  CHECK(j["holdout"]["seeds"] == nlohmann::json(spec.holdout_seeds));
+  const nlohmann::json c = calibrated_json(spec, r);
+  CHECK(c["calibration"]["holdout"]["ucs"]["rel_error"].get<double>() == Approx(r.holdout->rel_error[ucs]));
+  CHECK(c["calibration"]["targets_met"] == false);
+  CHECK_THAT(summary_table(spec, r), Contains("Holdout mean"));
+}
+
+TEST_CASE("standard errors and 95 % intervals are the seed scatter over sqrt(n) and t(0.975, n - 1) times it",
+          "[calibrate][holdout]") {
+  CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationResult r = run_calibration(spec, fake_macro_model());
+  const nlohmann::json j = summary_json(spec, r);
+  const auto& best = r.history.at(static_cast<std::size_t>(*r.best));
+  const double sd = best.scatter[static_cast<std::size_t>(Property::ucs)];
+  REQUIRE(sd > 0);
+  CHECK(j["properties"]["ucs"]["se"].get<double>() == Approx(sd / std::sqrt(3.0)));
+  // t(0.975, 2) = 4.3027 (the table holds 4.303)
+  CHECK(j["properties"]["ucs"]["ci95"].get<double>() == Approx(4.302652729911275 * sd / std::sqrt(3.0)).epsilon(1e-4));
+  const double hsd = r.holdout->scatter[static_cast<std::size_t>(Property::ucs)];
+  CHECK(j["holdout"]["ucs"]["se"].get<double>() == Approx(hsd / std::sqrt(static_cast<double>(spec.holdout_seeds.size()))));
+}
+
+TEST_CASE("without holdout seeds the result says the targets were checked on the training seeds only",
+          "[calibrate][holdout]") {
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(calibrate_test::shipped_spec_path()));
+  j["holdout_seeds"] = nlohmann::json::array();
+  const CalibrationSpec spec = parse_spec(j);
+  const CalibrationResult r = run_calibration(spec, fake_macro_model(FakeModelOptions{0.0}));
+  CHECK_FALSE(r.holdout.has_value());
+  CHECK(r.targets_met);
+  CHECK(r.result == "targets met (no holdout seeds)");
+  CHECK(summary_json(spec, r)["holdout"].is_null());
+}
+
+TEST_CASE("a holdout seed that is also a training seed is refused, naming the field", "[calibrate][holdout]") {
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(calibrate_test::shipped_spec_path()));
+  j["holdout_seeds"] = {101, 2};
+  try {
+    parse_spec(j);
+    FAIL("accepted");
+  } catch (const dem::InputError& e) {
+    CHECK_THAT(std::string(e.what()), Contains("holdout_seeds[1]") && Contains("training seed"));
+  }
+}
