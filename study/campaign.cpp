@@ -238,14 +238,22 @@ ResolvedParameters resolve_parameters(const ParameterSource& source) {
       return r;
     case ParameterSource::Kind::file: break;
   }
+  const std::string field = source.explicit_path ? "--parameters" : "campaign parameters";
   std::error_code ec;
-  if (!std::filesystem::exists(source.path, ec)) {
-    if (source.explicit_path) throw InputError("--parameters: file " + source.path + " does not exist");
-    r.source = "Table 1 defaults";
-    r.notice = "parameters file " + source.path + " not found: using the Table 1 defaults of the paper";
-    return r;
-  }
+  if (!std::filesystem::exists(source.path, ec))
+    throw InputError(field + ": file " + source.path + " does not exist; make it with `calibrate " +
+                     "campaigns/targets.json`, or run on the paper's Table 1 with --parameters table1");
   nlohmann::json j = read_json_file(source.path, "parameters file");
+  if (j.is_object() && j.contains("calibration") && j["calibration"].is_object()) {
+    const nlohmann::json& c = j["calibration"];
+    if (c.contains("targets_met") && c["targets_met"] == false) {
+      const std::string result = c.value("result", std::string("targets not met"));
+      if (!source.accept_unmet)
+        throw InputError(field + ": " + source.path + " is a calibration that did not meet its targets (" + result +
+                         "); recalibrate, or pass --accept-unmet to run on it anyway");
+      r.notice = "running on " + source.path + ", a calibration that did not meet its targets (" + result + ")";
+    }
+  }
   if (j.is_object() && j.contains("parameters") && j["parameters"].is_object()) j = j["parameters"];
   r.micro = lab::micro_params_from_json(j, "parameters file " + source.path);
   r.source = source.path;
@@ -334,11 +342,14 @@ SweepPlan build_plan(const Campaign& campaign, const SweepRequest& request, cons
   }
 
   ParameterSource source = campaign.parameters;
-  if (request.parameters_file) {
+  if (request.parameters_file == std::string(kTable1Parameters)) {
+    source.kind = ParameterSource::Kind::table1;
+  } else if (request.parameters_file) {
     source.kind = ParameterSource::Kind::file;
     source.path = *request.parameters_file;
     source.explicit_path = true;
   }
+  source.accept_unmet = request.accept_unmet;
   const ResolvedParameters params = resolve_parameters(source);
   plan.parameters_source = params.source;
   plan.notice = params.notice;

@@ -28,6 +28,8 @@ namespace dem::study {
 // The default places: the shipped campaign in the source tree, results below the working directory.
 std::string default_campaign_file();
 inline constexpr const char* kDefaultParametersFile = "results/calibrated.json";
+// `--parameters table1`: the paper's Table 1 as it stands, asked for by name.
+inline constexpr const char* kTable1Parameters = "table1";
 inline constexpr const char* kDefaultDbPath = "results/dem.sqlite";
 inline constexpr const char* kDefaultTest = "direct_shear";
 
@@ -56,7 +58,8 @@ struct ParameterSource {
   enum class Kind { file, inline_object, table1 } kind = Kind::file;
   std::string path = kDefaultParametersFile;  // kind file
   nlohmann::json object;                      // kind inline_object
-  bool explicit_path = false;                 // given on the command line: a missing file is an error
+  bool explicit_path = false;                 // given on the command line (for messages)
+  bool accept_unmet = false;                  // run on a calibration that did not meet its targets
 };
 
 struct Campaign {
@@ -83,14 +86,15 @@ Campaign load_campaign(const std::string& path);
 // the base scene.
 Scene scaled_scene(const Campaign& c, const std::string& scale);
 
-// The micro-parameters (lab::micro_schema()). A missing file named in the campaign falls back
-// to Table 1 defaults and says so in *notice; a missing file given on the command line
-// (explicit_path) is an error. A file may hold the object itself or an object with a
-// "parameters" member (the calibrated set with its metadata).
+// The micro-parameters (lab::micro_schema()). A file may hold the object itself or an object
+// with a "parameters" member and the "calibration" metadata `calibrate` writes. Refused with
+// InputError, so that no sweep runs on parameters nobody chose: a missing file (the campaign's
+// or --parameters; Table 1 is asked for with --parameters table1), and a calibration whose
+// targets were not met (unless accept_unmet; the notice then says so).
 struct ResolvedParameters {
   lab::MicroParams micro;
   std::string source;  // path, "inline" or "Table 1 defaults"
-  std::string notice;  // non-empty when falling back
+  std::string notice;  // non-empty when running on an unmet calibration
 };
 ResolvedParameters resolve_parameters(const ParameterSource& source);
 
@@ -122,7 +126,8 @@ struct RunPlan {
 struct SweepRequest {
   std::vector<Dimension> dimensions;  // from the command line; alpha and seed default to the campaign's
   std::string scale;                  // empty: the campaign's default scale
-  std::optional<std::string> parameters_file;  // --parameters
+  std::optional<std::string> parameters_file;  // --parameters (kTable1Parameters: the paper's Table 1)
+  bool accept_unmet = false;                    // --accept-unmet
   // The converged settings of the campaign's test (chosen-<test>.json) for what the campaign
   // leaves open; nothing: the lab defaults. Sweep dimensions still override them per run.
   std::optional<lab::ConvergedSettings> converged;

@@ -67,7 +67,7 @@ struct SweepArgs {
   std::string campaign = default_campaign_file(), db = kDefaultDbPath, scale, parameters, cache_dir;
   std::string converged;  // "": converged/ beside the campaign file; "none": lab defaults
   int jobs = 0;
-  bool fields = false, json = false, dry_run = false;
+  bool fields = false, json = false, dry_run = false, accept_unmet = false;
   double stale_after = store::QueuePolicy{}.stale_after_s, heartbeat = store::QueuePolicy{}.heartbeat_s;
 };
 
@@ -78,6 +78,7 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
   request.dimensions = parse_dimensions(a.dims);
   request.scale = a.scale;
   if (!a.parameters.empty()) request.parameters_file = a.parameters;
+  request.accept_unmet = a.accept_unmet;
   if (a.converged != "none") {
     const std::filesystem::path dir = a.converged.empty()
                                           ? std::filesystem::path(a.campaign).parent_path() / "converged"
@@ -177,7 +178,9 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   sweep->add_option("--jobs", sw.jobs, "cores to use (default: all): runs in parallel, threads inside runs if fewer runs")
       ->check(CLI::PositiveNumber);
   sweep->add_option("--scale", sw.scale, "scale of the campaign (quick, paper; default: the campaign's)");
-  sweep->add_option("--parameters", sw.parameters, "micro-parameters JSON file (overrides the campaign's)");
+  sweep->add_option("--parameters", sw.parameters,
+                    "micro-parameters JSON file (overrides the campaign's), or table1 for the paper's Table 1");
+  sweep->add_flag("--accept-unmet", sw.accept_unmet, "run on a calibrated.json whose targets were not met");
   sweep->add_flag("--fields", sw.fields, "write the engine's VTK/PNG field snapshots (Figs 6-9) next to the database");
   sweep->add_flag("--json", sw.json, "print the sweep report as JSON on stdout");
   sweep->add_flag("--dry-run", sw.dry_run, "print the plan (run keys) and stop; nothing is written");

@@ -153,18 +153,21 @@ TEST_CASE("relations between fields are checked: joints inside the sample", "[st
   REQUIRE_THROWS_WITH(parse_campaign(j), Contains("at least 10 D_max"));
 }
 
-TEST_CASE("micro-parameters come from the named file, inline, or Table 1 with a notice", "[study][campaign]") {
+TEST_CASE("micro-parameters come from the named file, inline, or Table 1 when asked for", "[study][campaign]") {
   TempDir dir;
   dem::study::ParameterSource s;
+  // A missing file is an error that says how to make it or how to ask for Table 1.
   s.path = dir.file("missing.json");
+  REQUIRE_THROWS_WITH(dem::study::resolve_parameters(s), Contains("campaign parameters") && Contains("does not exist") &&
+                                                             Contains("--parameters table1"));
+  s.explicit_path = true;
+  REQUIRE_THROWS_WITH(dem::study::resolve_parameters(s), Contains("--parameters") && Contains("does not exist"));
+  s.kind = dem::study::ParameterSource::Kind::table1;
   auto r = dem::study::resolve_parameters(s);
   CHECK(r.source == "Table 1 defaults");
-  CHECK_THAT(r.notice, Contains("not found") && Contains("Table 1"));
   CHECK(r.micro.contact.particle.kn == Approx(3.0e8));
   CHECK(r.micro.contact.bond.tensile_strength == Approx(16.6e6));
-
-  s.explicit_path = true;  // --parameters: a missing file is an error
-  REQUIRE_THROWS_WITH(dem::study::resolve_parameters(s), Contains("--parameters") && Contains("does not exist"));
+  s.kind = dem::study::ParameterSource::Kind::file;
 
   // The calibrated file, bare or wrapped with its metadata.
   s.explicit_path = false;
@@ -185,4 +188,25 @@ TEST_CASE("micro-parameters come from the named file, inline, or Table 1 with a 
   s.kind = dem::study::ParameterSource::Kind::inline_object;
   s.object = {{"bond_modulus", 9e6}};
   CHECK(dem::study::resolve_parameters(s).micro.contact.bond.modulus == Approx(9e6));
+}
+
+TEST_CASE("a calibration that did not meet its targets is refused unless accepted, and then named", "[study][campaign]") {
+  TempDir dir;
+  dem::study::ParameterSource s;
+  s.path = study_test::write_file(
+      dir.file("calibrated.json"),
+      R"({"parameters": {"kn": 4.5e8}, "calibration": {"targets_met": false, "result": "budget exhausted"}})");
+  REQUIRE_THROWS_WITH(dem::study::resolve_parameters(s),
+                      Contains("did not meet its targets") && Contains("budget exhausted") && Contains("--accept-unmet"));
+  s.accept_unmet = true;
+  const auto r = dem::study::resolve_parameters(s);
+  CHECK(r.micro.contact.particle.kn == Approx(4.5e8));
+  CHECK_THAT(r.notice, Contains("did not meet its targets"));
+  // a met calibration runs without a word
+  s.accept_unmet = false;
+  s.path = study_test::write_file(dir.file("met.json"),
+                                  R"({"parameters": {"kn": 4.6e8}, "calibration": {"targets_met": true}})");
+  const auto met = dem::study::resolve_parameters(s);
+  CHECK(met.micro.contact.particle.kn == Approx(4.6e8));
+  CHECK(met.notice.empty());
 }
