@@ -25,6 +25,7 @@
 #include "calibrate/report.hpp"
 #include "calibrate/spec.hpp"
 #include "common/errors.hpp"
+#include "common/paths.hpp"
 #include "common/stop_signals.hpp"
 #include "store/results_db.hpp"
 #include "store/run_queue.hpp"
@@ -158,6 +159,13 @@ int main(int argc, char** argv) {
   CommonOptions& o = comparing ? compare_opts : main_opts;
 
   try {
+    // Outputs are checked before any work: a calibration must not end by destroying its inputs.
+    dem::check_output_path({"--db", o.db}, {{"targets", o.targets}});
+    if (!comparing) {
+      const std::vector<dem::NamedPath> inputs = {{"targets", o.targets}, {"--db", o.db}};
+      dem::check_output_path({"--output", output}, inputs);
+      dem::check_output_path({"--output (its chart)", chart_path_for(output)}, inputs);
+    }
     CalibrationSpec spec = load_spec(o.targets);
     apply_overrides(spec, o);
     if (o.model == "dem") apply_converged(spec, o);

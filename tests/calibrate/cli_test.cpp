@@ -100,3 +100,37 @@ TEST_CASE("calibrate compare prints the stability table", "[calibrate][cli]") {
   REQUIRE(r.code == 0);
   CHECK_THAT(r.out, Contains("LN_BOBYQA") && Contains("global") && Contains("Failure mode") && Contains("2/2"));
 }
+
+TEST_CASE("an output that would destroy an input, or cannot be written, exits 2 before any work",
+          "[calibrate][cli]") {
+  TempDir dir;
+  // A copy of the spec and a database of an earlier calibration, hashed before and after.
+  const std::string spec = dir.file("targets.json");
+  std::filesystem::copy_file(calibrate_test::shipped_spec_path(), spec);
+  REQUIRE(run("targets.json --model fake --quiet --db dem.sqlite --output first.json", dir).code == 0);
+  auto bytes = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string spec_before = bytes(spec), db_before = bytes(dir.file("dem.sqlite"));
+  std::ofstream(dir.file("afile")) << "x";
+  std::filesystem::create_directories(dir.file("folder"));
+  struct Case {
+    std::string args, message;
+  };
+  const std::vector<Case> cases = {
+      {"--db dem.sqlite --output dem.sqlite", "is the same file as --db"},
+      {"--db dem.sqlite --output ./targets.json", "is the same file as targets"},
+      {"--db dem.sqlite --output folder", "is a directory"},
+      {"--db dem.sqlite --output afile/out.json", "is a file, not a folder"},
+      {"--db targets.json", "--db targets.json is the same file as targets"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.args);
+    const Run r = run("targets.json --model fake --quiet " + c.args, dir);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Contains(c.message));
+    CHECK(bytes(spec) == spec_before);
+    CHECK(bytes(dir.file("dem.sqlite")) == db_before);
+  }
+}
