@@ -25,7 +25,9 @@
 #include "calibrate/report.hpp"
 #include "calibrate/spec.hpp"
 #include "common/errors.hpp"
+#include "common/code_identity.hpp"
 #include "common/paths.hpp"
+#include "engine/core/model_version.hpp"
 #include "common/stop_signals.hpp"
 #include "store/results_db.hpp"
 #include "store/run_queue.hpp"
@@ -131,6 +133,7 @@ int main(int argc, char** argv) {
   CommonOptions main_opts, compare_opts;
   std::string output = "results/calibrated.json", algorithm;
   add_common(app, main_opts);
+  app.set_version_flag("--version", dem::version_text(dem::kModelVersion));
   app.add_option("--output", output, "calibrated parameter set (default results/calibrated.json; chart beside it)");
   app.add_option("--algorithm", algorithm, "optimiser: " + allowed_algorithms());
 
@@ -151,6 +154,9 @@ int main(int argc, char** argv) {
       app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
     std::cout << (comparing ? compare->help() : app.help());
+    return 0;
+  } catch (const CLI::CallForVersion&) {
+    std::cout << dem::version_text(dem::kModelVersion) << "\n";
     return 0;
   } catch (const CLI::ParseError& e) {
     std::cerr << "calibrate: " << e.what() << "\n" << "run 'calibrate --help' for usage\n";

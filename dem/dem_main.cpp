@@ -12,11 +12,15 @@
 #include "engine/bench/scene_a.hpp"
 #include "dem/lab_command.hpp"
 #include "dem/converge_command.hpp"
+#include "common/cli_subcommand.hpp"
+#include "common/code_identity.hpp"
 #include "common/errors.hpp"
+#include "engine/core/model_version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"dem: 2D DEM engine for cemented soft rock"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", dem::version_text(dem::kModelVersion));
 
   auto* bench = app.add_subcommand("bench", "time benchmark scene A (or B, bonded) as ../shared/bench/README.md defines it");
   std::string scene = "../shared/bench/scene_30000.txt";
@@ -34,7 +38,20 @@ int main(int argc, char** argv) {
   const auto run = dem::cli::add_run_command(app);
   const auto converge = dem::cli::add_converge_command(app);
 
-  CLI11_PARSE(app, argc, argv);
+  if (argc > 1) {
+    if (const auto message = dem::unknown_subcommand(app, argv[1])) {
+      std::cerr << "dem: " << *message << "\n";
+      return 2;
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help, --version
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {  // every bad command line is exit code 2, as for bad input
+    app.exit(e);
+    return 2;
+  }
   try {
     if (const int rc = lab(); rc >= 0) return rc;
     if (const int rc = run(); rc >= 0) return rc;

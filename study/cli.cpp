@@ -8,10 +8,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/cli_subcommand.hpp"
 #include "common/code_identity.hpp"
 #include "common/errors.hpp"
 #include "common/format.hpp"
 #include "common/schema_json.hpp"
+#include "engine/core/model_version.hpp"
 #include "study/campaign.hpp"
 #include "study/plots.hpp"
 #include "study/queries.hpp"
@@ -169,6 +171,7 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   CLI::App app{"study: the weathering study of echelon rock joints under direct shear (paper sections 3.2, 4)"};
   app.require_subcommand(1);
   app.name("study");
+  app.set_version_flag("--version", version_text(kModelVersion));
 
   SweepArgs sw;
   auto* sweep = app.add_subcommand("sweep", "run the Cartesian product of the sweep dimensions, resumably");
@@ -259,11 +262,15 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   argv_text.insert(argv_text.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : argv_text) argv.push_back(a.data());
+  if (!args.empty()) {
+    if (const auto message = unknown_subcommand(app, args.front())) {
+      err << "study: " << *message << "\n";
+      return 2;
+    }
+  }
   try {
     app.parse(static_cast<int>(argv.size()), argv.data());
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e, out, err);
-  } catch (const CLI::CallForAllHelp& e) {
+  } catch (const CLI::Success& e) {  // --help, --help-all, --version
     return app.exit(e, out, err);
   } catch (const CLI::ParseError& e) {
     app.exit(e, out, err);

@@ -134,3 +134,10 @@ TEST_CASE("an output that would destroy an input, or cannot be written, exits 2 
     CHECK(bytes(dir.file("dem.sqlite")) == db_before);
   }
 }
+
+TEST_CASE("calibrate --version prints the version and the model and exits 0", "[calibrate][cli]") {
+  TempDir dir;
+  const Run r = run("--version", dir);
+  CHECK(r.code == 0);
+  CHECK_THAT(r.out, Contains("revision") && Contains("model 20"));
+}

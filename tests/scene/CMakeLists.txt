@@ -1,3 +1,10 @@
 dem_add_test_suite(scene_unit_tests LABEL unit
   SOURCES engine_scene_test.cpp
   LIBS dem_scene)
+
+# The dem command line, run as a process.
+dem_add_test_suite(dem_cli_tests LABEL unit
+  SOURCES dem_cli_test.cpp
+  LIBS dem_engine)
+add_dependencies(dem_cli_tests dem)
+target_compile_definitions(dem_cli_tests PRIVATE DEM_EXE="$<TARGET_FILE:dem>")

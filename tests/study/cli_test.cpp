@@ -4,6 +4,8 @@
 
 #include <filesystem>
 
+#include "common/code_identity.hpp"
+#include "engine/core/model_version.hpp"
 #include "store/results_db.hpp"
 #include "study_test_support.hpp"
 
@@ -150,4 +152,16 @@ TEST_CASE("study fields lists every sweep dimension with its value at the scale 
   CHECK(cli({"fields", "--campaign", campaign, "--scale", "x"}).code == 2);
   CHECK(cli({"nonsense"}).code == 2);
   CHECK(cli({"--help"}).code == 0);
+}
+
+TEST_CASE("study --version prints the version, the revision and the model; a mistyped command exits 2",
+          "[study][cli]") {
+  FakeShear fake;
+  const auto v = cli({"--version"}, fake.backend());
+  CHECK(v.code == 0);
+  CHECK_THAT(v.out, Contains(dem::code_identity().version) && Contains("revision " + dem::code_identity().revision) &&
+                        Contains(std::string("model ") + dem::kModelVersion));
+  const auto typo = cli({"sweeep"}, fake.backend());
+  CHECK(typo.code == 2);
+  CHECK_THAT(typo.err, Contains("unknown command 'sweeep'") && Contains("sweep"));
 }
