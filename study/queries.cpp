@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "common/errors.hpp"
+#include "common/format.hpp"
 
 namespace dem::study {
 
@@ -53,6 +54,45 @@ constexpr const char* kGroupSummarySql =
     "peak_stress_mean, peak_stress_sd, residual_stress_mean, residual_stress_sd, compression_side_ratio_mean, "
     "compression_side_ratio_sd FROM group_summary WHERE (?1 IS NULL OR campaign = ?1) "
     "ORDER BY campaign, parameter_set, normal_stress, scale, alpha, group_key";
+
+// The summary as a person reads it: stresses in kPa with 4 significant digits and the unit in
+// the header, failure counts and the compression-side share under short names (CSV and JSON
+// keep the SI columns of the views).
+store::QueryResult readable_summary(const store::QueryResult& q) {
+  static const std::vector<std::pair<std::string, std::string>> renames = {
+      {"failures_total", "failures"},
+      {"failures_tension_side", "tension_side"},
+      {"failures_compression_side", "compr_side"},
+      {"compression_side_ratio", "compr_share"}};
+  store::QueryResult out;
+  std::vector<bool> stress(q.columns.size(), false), ratio(q.columns.size(), false);
+  for (std::size_t c = 0; c < q.columns.size(); ++c) {
+    std::string name = q.columns[c];
+    if (const auto at = name.find("_stress"); at != std::string::npos) {
+      stress[c] = true;
+      name = name.substr(0, at) + name.substr(at + 7);
+      if (name.size() > 5 && name.compare(name.size() - 5, 5, "_mean") == 0) name.resize(name.size() - 5);
+      name += "_kPa";
+    }
+    for (const auto& [from, to] : renames)
+      if (name.rfind(from, 0) == 0) name = to + name.substr(from.size());
+    if (name.size() > 5 && name.compare(name.size() - 5, 5, "_mean") == 0) name.resize(name.size() - 5);
+    ratio[c] = name.rfind("compr_share", 0) == 0;
+    out.columns.push_back(name);
+  }
+  for (const auto& row : q.rows) {
+    std::vector<nlohmann::json> line;
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      const nlohmann::json& v = row[c];
+      // rounded, and kept a number so that the column stays right-aligned
+      if (v.is_number() && stress[c]) line.emplace_back(std::stod(format_number(v.get<double>() / 1e3, 4)));
+      else if (v.is_number() && ratio[c]) line.emplace_back(std::stod(format_number(v.get<double>(), 3)));
+      else line.push_back(v);
+    }
+    out.rows.push_back(std::move(line));
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -191,11 +231,12 @@ std::string summary(const store::ResultsDb& db, const std::optional<std::string>
     return "{\"run_summary\":\n" + store::format_json(runs) + ",\n\"group_summary\":\n" + store::format_json(alpha) + "}\n";
   }
   std::string out;
-  if (table != SummaryTable::groups) out += "run_summary (complete direct shear runs; stresses in Pa, alpha in %)\n" + format_table(runs);
+  if (table != SummaryTable::groups)
+    out += "run_summary (complete direct shear runs; stresses in kPa, alpha in %)\n" + format_table(readable_summary(runs));
   if (table == SummaryTable::both) out += "\n";
   if (table != SummaryTable::runs)
-    out += "group_summary (per parameter set and swept values but the seed: mean and sample sd over the seeds)\n" +
-           format_table(alpha);
+    out += "group_summary (per parameter set and swept values but the seed: mean and sample sd over the seeds; kPa)\n" +
+           format_table(readable_summary(alpha));
   return out;
 }
 

@@ -4,6 +4,8 @@
 // summary views and query commands give back the runner's numbers.
 #include <catch2/catch.hpp>
 
+#include "common/format.hpp"
+
 #include <cmath>
 #include <map>
 #include <thread>
@@ -430,7 +432,10 @@ TEST_CASE("the study command line sweeps, lists, shows, summarises, queries and 
 
   const auto summary = study_test::cli({"summary", "--campaign", "test-alpha", "--db", db});
   CHECK(summary.code == 0);
-  CHECK_THAT(summary.out, Contains("run_summary") && Contains("group_summary") && Contains("peak_stress_mean"));
+  CHECK_THAT(summary.out, Contains("run_summary") && Contains("group_summary") && Contains("peak_kPa") &&
+                             Contains("peak_sd_kPa") && Contains("stresses in kPa"));
+  // the run's peak in kPa, to 4 significant digits
+  CHECK_THAT(summary.out, Contains(dem::format_number(r.peak_stress / 1e3, 4)));
 
   const auto q = study_test::cli({"query", "SELECT COUNT(*) AS n FROM run_summary WHERE alpha = 10", "--json", "--db", db});
   CHECK(q.code == 0);
