@@ -36,7 +36,7 @@ double number(const nlohmann::json& v) {
 void flatten(const nlohmann::json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
   for (const auto& [k, v] : j.items()) {
     const std::string name = prefix.empty() ? k : prefix + "." + k;
-    if (name == "alpha_percent" || name == "seed" || name == "spec.alpha" || name == "micro.alpha") continue;
+    if (name == "seed" || name == "spec.alpha") continue;
     if (v.is_object())
       flatten(v, name, out);
     else
