@@ -88,6 +88,13 @@ nlohmann::json dimension_value(const std::string& test, const std::string& name,
     lab::micro_schema().set_text(probe, name, text, where);
     return f.get(probe);
   }
+  if (group == FieldGroup::lab) {
+    const auto& f = lab::lab_settings_schema().field(name, where);
+    if (f.kind == schema::Kind::choice) {
+      if (f.choice_index(text) < 0) throw_out_of_range(where, name, "'" + text + "'", f.allowed());
+      return text;
+    }
+  }
   // Spec fields may be options (choices) too: a text that is not a number stays a name, and
   // the test's own schema judges it when the plan is built.
   try {
