@@ -11,6 +11,7 @@
 
 #include "engine/bench/scene_a.hpp"
 #include "dem/lab_command.hpp"
+#include "engine/lab/inputs_reference.hpp"
 #include "dem/converge_command.hpp"
 #include "common/cli_subcommand.hpp"
 #include "common/code_identity.hpp"
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   bench->add_flag("--bonded", bonded, "scene B: a paper bond at every initial contact");
   bench->add_flag("--json", json, "print one JSON object");
 
+  auto* inputs = app.add_subcommand("inputs", "print the reference of every input field (docs/inputs.md), made from the schemas");
   const auto lab = dem::cli::add_lab_command(app);
   const auto run = dem::cli::add_run_command(app);
   const auto converge = dem::cli::add_converge_command(app);
@@ -53,6 +55,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    if (inputs->parsed()) {
+      std::cout << dem::lab::inputs_reference();
+      return 0;
+    }
     if (const int rc = lab(); rc >= 0) return rc;
     if (const int rc = run(); rc >= 0) return rc;
     if (const int rc = converge(); rc >= 0) return rc;

@@ -17,6 +17,7 @@ add_library(dem_engine
   lab/micro_params.cpp
   lab/lab_test.cpp
   lab/loading_control.cpp
+  lab/inputs_reference.cpp
   lab/lab_result.cpp
   lab/sample.cpp
   lab/rock_scene.cpp

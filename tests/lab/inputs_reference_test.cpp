@@ -1,0 +1,32 @@
+// docs/inputs.md is the text the schemas make: a changed field (name, unit, range, default,
+// meaning) fails here until the page is made again with `dem inputs > docs/inputs.md`.
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "engine/lab/inputs_reference.hpp"
+#include "engine/lab/lab_registry.hpp"
+#include "engine/lab/lab_test.hpp"
+#include "engine/lab/micro_params.hpp"
+
+using Catch::Matchers::Contains;
+
+TEST_CASE("docs/inputs.md is what the schemas make", "[lab][schema]") {
+  std::ifstream in(std::filesystem::path(DEM_SOURCE_DIR) / "docs/inputs.md");
+  REQUIRE(in);
+  const std::string page((std::istreambuf_iterator<char>(in)), {});
+  CHECK(page == dem::lab::inputs_reference());  // else: dem inputs > docs/inputs.md
+}
+
+TEST_CASE("the input reference lists every field of every schema once, with its range", "[lab][schema]") {
+  const std::string page = dem::lab::inputs_reference();
+  for (const auto& f : dem::lab::micro_schema().fields()) CHECK_THAT(page, Contains("| `" + f.name + "` |"));
+  for (const auto& f : dem::lab::lab_settings_schema().fields()) CHECK_THAT(page, Contains("| `" + f.name + "` |"));
+  for (const auto& t : dem::lab::lab_tests()) {
+    CHECK_THAT(page, Contains("## Test `" + t.name + "`"));
+    for (const auto& n : t.spec_fields()) CHECK_THAT(page, Contains("| `" + n + "` |"));
+  }
+  CHECK_THAT(page, Contains("0.17 <= void_ratio <= 1"));
+}
