@@ -69,7 +69,7 @@ struct SweepArgs {
   std::string campaign = default_campaign_file(), db = kDefaultDbPath, scale, parameters, cache_dir;
   std::string converged;  // "": converged/ beside the campaign file; "none": lab defaults
   int jobs = 0;
-  bool fields = false, json = false, dry_run = false, accept_unmet = false;
+  bool fields = false, json = false, dry_run = false, accept_unmet = false, quiet = false;
   double stale_after = store::QueuePolicy{}.stale_after_s, heartbeat = store::QueuePolicy{}.heartbeat_s;
 };
 
@@ -128,7 +128,7 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
   options.policy.stale_after_s = a.stale_after;
   options.policy.heartbeat_s = a.heartbeat;
   options.stop = ctx.stop;
-  options.progress = &err;
+  options.progress = a.quiet ? nullptr : &err;
   options.cache_dir = a.cache_dir == "none" ? ""
                       : a.cache_dir.empty() ? (db_dir(a.db) / "cache" / "samples").string()
                                             : a.cache_dir;
@@ -184,6 +184,7 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   sweep->add_option("--parameters", sw.parameters,
                     "micro-parameters JSON file (overrides the campaign's), or table1 for the paper's Table 1");
   sweep->add_flag("--accept-unmet", sw.accept_unmet, "run on a calibrated.json whose targets were not met");
+  sweep->add_flag("--quiet", sw.quiet, "no progress lines (notices, errors and the final report stay)");
   sweep->add_flag("--fields", sw.fields, "write the engine's VTK/PNG field snapshots (Figs 6-9) next to the database");
   sweep->add_flag("--json", sw.json, "print the sweep report as JSON on stdout");
   sweep->add_flag("--dry-run", sw.dry_run, "print the plan (run keys) and stop; nothing is written");

@@ -43,8 +43,9 @@ std::string duration_text(double s) {
 // Progress lines on stderr, shared by the workers.
 class Reporter {
  public:
-  Reporter(std::ostream* out, std::size_t total, int workers, double interval_s)
-      : out_(out), total_(total), workers_(std::max(1, workers)), interval_s_(interval_s), not_started_(total) {}
+  Reporter(std::ostream* out, std::size_t total, int workers, double interval_s, double step)
+      : out_(out), total_(total), workers_(std::max(1, workers)), interval_s_(interval_s), step_(step),
+        not_started_(total) {}
 
   void start(std::size_t index, const RunPlan& plan, std::int64_t run_id, int attempt, int threads) {
     std::lock_guard lock(mutex_);
@@ -71,12 +72,15 @@ class Reporter {
     if (it == slots_.end()) return;
     Slot& s = it->second;
     s.fraction = s.max_displacement > 0 ? std::clamp(p.x / s.max_displacement, 0.0, 1.0) : 0.0;
-    if (seconds_since(s.last_print) < interval_s_) return;
+    // A line per `step_` of the run's way to its strain limit, at most one per interval: a
+    // paper-scale campaign logs a few lines per run, not one every few seconds.
+    if (seconds_since(s.last_print) < interval_s_ || s.fraction < s.printed_fraction + step_) return;
     s.last_print = Clock::now();
+    s.printed_fraction = s.fraction;
     char buf[256];
     std::snprintf(buf, sizeof buf, "%s x=%.4g stress=%.4g MPa failures=%lld | %zu/%zu done, ETA %s", s.label.c_str(),
                   p.x, p.stress * 1e-6, static_cast<long long>(p.failures), done_,
-                  total_, duration_text(eta()).c_str());
+                  total_, eta_text().c_str());
     line(index, buf);
   }
 
@@ -86,7 +90,7 @@ class Reporter {
     if (count_time) walls_.push_back(wall_s);
     slots_.erase(index);
     line(index, what + " in " + duration_text(wall_s) + " | " + std::to_string(done_) + "/" + std::to_string(total_) +
-                    " done, ETA " + duration_text(eta()));
+                    " done, ETA " + eta_text());
   }
 
   void note(const std::string& text) {
@@ -98,8 +102,12 @@ class Reporter {
   struct Slot {
     std::string label;
     Clock::time_point t0, last_print;
-    double max_displacement = 0, fraction = 0;
+    double max_displacement = 0, fraction = 0, printed_fraction = 0;
   };
+
+  // Until a run has finished, runs are assumed to go to their strain limit; most stop earlier
+  // (the residual or the post-peak stop), so the estimate is then an upper bound and says so.
+  std::string eta_text() const { return (walls_.empty() ? "at most " : "") + duration_text(eta()); }
 
   // Remaining work (runs not started plus the unfinished share of running ones) times the
   // mean run time, spread over the workers.
@@ -133,7 +141,7 @@ class Reporter {
   std::ostream* out_;
   std::size_t total_;
   int workers_;
-  double interval_s_;
+  double interval_s_, step_;
   std::mutex mutex_;
   std::map<std::size_t, Slot> slots_;
   std::vector<double> walls_;
@@ -228,7 +236,8 @@ SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std:
   report.workers = plan_workers(todo, cores);
   const int threads = report.workers.threads_per_run;
 
-  Reporter reporter(options.progress, runs.size(), report.workers.workers, options.progress_interval_s);
+  Reporter reporter(options.progress, runs.size(), report.workers.workers, options.progress_interval_s,
+                    options.progress_step);
   const auto stopped = [&] { return options.stop && options.stop->load(); };
   std::vector<store::QueueJob> jobs;
   for (std::size_t k = 0; k < runs.size(); ++k) {

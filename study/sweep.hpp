@@ -36,7 +36,8 @@ struct SweepOptions {
   store::QueuePolicy policy;   // stale time and heartbeat period
   const std::atomic<bool>* stop = nullptr;  // set (by a signal): claim no further run, stop running ones
   std::ostream* progress = nullptr;         // progress lines (stderr); nullptr: silent
-  double progress_interval_s = 2;           // at most one progress line per run this often
+  double progress_interval_s = 30;          // at most one progress line per run this often
+  double progress_step = 0.25;              // ... and only once the run has gone this share further
   std::string field_root;      // non-empty: each run writes VTK/PNG fields to field_root/<run_key>
   std::string cache_dir;       // sample cache ("" = none)
 };

@@ -165,3 +165,18 @@ TEST_CASE("study --version prints the version, the revision and the model; a mis
   CHECK(typo.code == 2);
   CHECK_THAT(typo.err, Contains("unknown command 'sweeep'") && Contains("sweep"));
 }
+
+TEST_CASE("study sweep --quiet prints no progress lines; without it a run logs its start and end", "[study][cli]") {
+  TempDir dir;
+  const std::string campaign = study_test::write_campaign(dir);
+  FakeShear fake;
+  const auto loud = cli({"sweep", "alpha=0", "seed=1", "--campaign", campaign, "--db", dir.file("a.sqlite")}, fake.backend());
+  REQUIRE(loud.code == 0);
+  CHECK_THAT(loud.err, Contains("[1/1] start") && Contains("[1/1] complete"));
+  // 60 progress points, but at most one line per 30 s and quarter of the run: none in a fast run
+  CHECK(loud.err.find(" x=") == std::string::npos);
+  const auto quiet =
+      cli({"sweep", "alpha=0", "seed=1", "--quiet", "--campaign", campaign, "--db", dir.file("b.sqlite")}, fake.backend());
+  REQUIRE(quiet.code == 0);
+  CHECK(quiet.err.find("[1/1]") == std::string::npos);
+}
