@@ -29,7 +29,7 @@ std::string run_key(const RunConfig& c, const std::string& code_version) {
 }
 
 SweepReport run_sweep(store::ResultsDb& db, const SweepRequest& request, const Runner& runner, std::ostream* log,
-                      const std::string& code_version) {
+                      const std::string& code_version, const std::atomic<bool>* stop) {
   if (request.values.empty()) throw InputError("--values: give at least one knob value");
   if (request.seeds.empty()) throw InputError("--seeds: give at least one seed");
   const double threshold = request.inertial_threshold > 0 ? request.inertial_threshold : lab::kQuasiStaticInertialNumber;
@@ -105,7 +105,8 @@ SweepReport run_sweep(store::ResultsDb& db, const SweepRequest& request, const R
         if (log) *log << labels[k] << ": FAILED: " << r.error << "\n";
     }
   };
-  store::run_jobs(&db, jobs, 1, store::QueuePolicy{}, nullptr, callbacks);
+  for (const auto& r : store::run_jobs(&db, jobs, 1, store::QueuePolicy{}, stop, callbacks))
+    if (r.outcome == store::JobOutcome::not_started || r.outcome == store::JobOutcome::interrupted) ++rep.stopped;
   return rep;
 }
 

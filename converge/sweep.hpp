@@ -26,7 +26,7 @@ struct SweepRequest {
 
 struct SweepReport {
   std::int64_t campaign_id = 0;
-  int ran = 0, skipped = 0, failed = 0, busy = 0;
+  int ran = 0, skipped = 0, failed = 0, busy = 0, stopped = 0;
   std::vector<std::string> warnings;  // quasi-static warnings and failures, one line each
 };
 
@@ -37,9 +37,10 @@ std::string run_key(const RunConfig& c, const std::string& code_version);
 // knob_value, d_mean, dt_factor, loading_speed, local_damping, strain_rate, inertial_number,
 // quasi_static (1/0) and quasi_static_threshold (the I it was judged against), particle_steps), wall time, particles, steps and the stress curve. A run
 // that throws is recorded as failed with its error (and retried by the next call). log: one
-// line per run (nullptr: quiet).
+// line per run (nullptr: quiet). stop (set by a signal): no further run is claimed; the running
+// one finishes and is recorded, and the report says how many were left (`stopped`).
 SweepReport run_sweep(store::ResultsDb& db, const SweepRequest& request, const Runner& runner,
-                      std::ostream* log, const std::string& code_version);
+                      std::ostream* log, const std::string& code_version, const std::atomic<bool>* stop = nullptr);
 
 // Complete runs of the test's convergence campaigns (all knobs, or one), by run id.
 std::vector<RunRecord> load_runs(const store::ResultsDb& db, const std::string& test, std::optional<Knob> knob = {});

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/paths.hpp"
+#include "common/stop_signals.hpp"
 #include "converge/chart.hpp"
 #include "converge/convergence.hpp"
 #include "engine/lab/quasi_static.hpp"
@@ -116,8 +117,12 @@ int run_study(const ConvergeOptions& o) {
 
   for (double v : req.values) converge::apply_knob(req.base, knob, v, 1);  // refuse bad values before touching the DB
   store::ResultsDb db(o.db);
+  // A signal stops the sweep between runs (the one running finishes and is recorded); only
+  // here, so that Ctrl-C still ends `dem lab` and `dem run` at once.
+  install_stop_handlers("dem converge");
   const converge::SweepReport rep =
-      converge::run_sweep(db, req, converge::run_lab_test, o.json ? nullptr : &std::cerr, results_version());
+      converge::run_sweep(db, req, converge::run_lab_test, o.json ? nullptr : &std::cerr, results_version(),
+                          &stop_requested());
   std::map<converge::Knob, double> refs;
   if (o.reference) refs[knob] = *o.reference;
   const std::vector<converge::KnobSummary> all = converge::summarize_test(db, scene, refs);
@@ -140,6 +145,10 @@ int run_study(const ConvergeOptions& o) {
     if (mine) std::printf("%s", converge::format_summary(*mine).c_str());
     for (const std::string& w : rep.warnings) std::printf("%s\n", w.c_str());
     for (const std::string& p : paths) std::printf("chart: %s\n", p.c_str());
+  }
+  if (rep.stopped > 0) {
+    std::fprintf(stderr, "dem converge: stopped with %d runs left; the same command runs them\n", rep.stopped);
+    return stop_exit_code();
   }
   return rep.failed > 0 ? 1 : 0;
 }

@@ -1,6 +1,7 @@
 // A convergence study through the results database with a fake lab runner: runs recorded with
 // their outcomes, resumed (complete runs skipped), failures recorded and retried, the
 // quasi-static warning recorded, read back, summarised, chosen and charted.
+#include <atomic>
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -203,4 +204,25 @@ TEST_CASE("run keys differ by every field of the configuration and by code versi
   BaseSpec cached = b;
   cached.cache_dir = "/elsewhere";
   CHECK(run_key(a, "v") == run_key(apply_knob(cached, Knob::loading_rate, 0.1, 1), "v"));
+}
+
+TEST_CASE("a stopped convergence sweep claims no further run and the next one finishes it") {
+  TempDir dir;
+  dem::store::ResultsDb db(dir.file("conv.sqlite"));
+  FakeRunner fake;
+  std::atomic<bool> stop{false};
+  // The signal arrives during the second run: it finishes and is recorded, no third is claimed.
+  auto runner = [&](const RunConfig& c) {
+    if (fake.calls == 1) stop = true;
+    return fake(c);
+  };
+  const SweepReport first = run_sweep(db, brazilian_rates({0.1, 0.2, 0.4}), runner, nullptr, "test-version", &stop);
+  CHECK(first.ran == 2);
+  CHECK(first.stopped == 4);
+  CHECK(count(db, "SELECT COUNT(*) FROM runs WHERE state = 'complete'") == 2);
+  stop = false;
+  const SweepReport rest = run_sweep(db, brazilian_rates({0.1, 0.2, 0.4}), runner, nullptr, "test-version", &stop);
+  CHECK(rest.ran == 4);
+  CHECK(rest.skipped == 2);
+  CHECK(rest.stopped == 0);
 }
