@@ -1,5 +1,6 @@
 #include "engine/lab/direct_shear.hpp"
 
+#include "engine/lab/curve_landmarks.hpp"
 #include "engine/lab/loading_control.hpp"
 
 #include <chrono>
@@ -188,9 +189,9 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
   move_walls(control.speed(), 0.0);
   const double max_displacement = s.max_strain * spec.width;
   const double w = spec.residual_window;
-  bool cracked = false, peak_written = false;
+  CurveLandmarks marks;
+  bool peak_written = false;
   auto failures_seen = static_cast<std::int64_t>(failures_before);
-  double peak_speed = control.speed();
   while (true) {
     sim->advance(s.record_every);
     const Wall& a = sim->wall(box.upper);
@@ -203,27 +204,19 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
     pt.failures = failure_counts(*sim);
     r.curve.push_back(pt);
     if (context.progress) context.progress({pt.displacement, pt.shear_stress, pt.failures.total()});
-    if (!cracked && pt.failures.total() > 0) {
-      cracked = true;
-      r.crack_init_stress = pt.shear_stress;
-    }
-    if (pt.shear_stress > r.peak_stress) {
-      r.peak_stress = pt.shear_stress;
-      r.peak_displacement = pt.displacement;
-      peak_speed = control.speed();
-    }
-    const bool past_peak = cracked && pt.displacement > r.peak_displacement;
-    if (past_peak && !peak_written && pt.shear_stress < 0.97 * r.peak_stress && context.snapshot) {
+    marks.add(pt.displacement, pt.shear_stress, pt.failures.total(), control.speed());
+    const bool past_peak = marks.cracked && pt.displacement > marks.peak_x;
+    if (past_peak && !peak_written && pt.shear_stress < 0.97 * marks.peak_stress && context.snapshot) {
       auto paths = context.snapshot(*sim, "peak");
       r.artifacts.insert(r.artifacts.end(), paths.begin(), paths.end());
       peak_written = true;
     }
     // Residual stage: past the peak, the mean stress of the last window of displacement is
     // within the tolerance of the window before it.
-    if (past_peak && pt.displacement >= r.peak_displacement + 2 * w) {
+    if (past_peak && pt.displacement >= marks.peak_x + 2 * w) {
       const double recent = mean_over(r.curve, pt.displacement - w, pt.displacement);
       const double before = mean_over(r.curve, pt.displacement - 2 * w, pt.displacement - w);
-      if (std::fabs(recent - before) <= spec.residual_tolerance * r.peak_stress) {
+      if (std::fabs(recent - before) <= spec.residual_tolerance * marks.peak_stress) {
         r.residual_stress = recent;
         break;
       }
@@ -253,7 +246,10 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
   }
   r.bridges = measure_bridges(r.failures, rock_bridges(joints), g.axis_y);
   // Quasi-static check at the peak (docs/speed-accuracy.md): shear strain rate = speed / height.
-  const auto check = quasi_static_warning(peak_speed / spec.height, spec.packing.sizes.d_mean, p.density,
+  r.crack_init_stress = marks.crack_init_stress;
+  r.peak_stress = marks.peak_stress;
+  r.peak_displacement = marks.peak_x;
+  const auto check = quasi_static_warning(marks.peak_speed / spec.height, spec.packing.sizes.d_mean, p.density,
                                           r.peak_stress);
   r.inertial_number = check.inertial_number;
   if (!check.quasi_static) r.warnings.push_back(check.message);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "common/errors.hpp"
+#include "engine/lab/curve_landmarks.hpp"
 #include "engine/lab/loading_control.hpp"
 #include "engine/lab/quasi_static.hpp"
 
@@ -57,11 +58,10 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
   // The strain limit at the reference speed: no control moves slower.
   const std::int64_t max_steps =
       static_cast<std::int64_t>(std::ceil(s.max_strain * scene.gauge / (s.loading_speed * dt)));
-  bool cracked = false;
+  CurveLandmarks marks;
   int below = 0;
   const double bonds = static_cast<double>(sim.bond_count());
   std::int64_t steps = 0, failures_before = 0;
-  double peak_speed = control.speed();
   while (steps < max_steps) {
     sim.advance(s.record_every);
     steps += s.record_every;
@@ -74,20 +74,11 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
     pt.failures = failure_counts(sim);
     out.curve.push_back(pt);
     if (context.progress) context.progress({pt.strain, pt.stress, pt.failures.total()});
-    if (!cracked && pt.failures.total() > 0) {
-      cracked = true;
-      out.crack_init_stress = pt.stress;
-    }
-    if (pt.stress > out.peak_stress) {
-      out.peak_stress = pt.stress;
-      out.peak_strain = pt.strain;
-      out.peak_force = force;
-      peak_speed = control.speed();
-    }
+    if (marks.add(pt.strain, pt.stress, pt.failures.total(), control.speed())) out.peak_force = force;
     // Past the peak: the specimen is failing (a share of its bonds broke, not a few crushed at
     // a platen) and the stress has stayed below the stop share of the peak for two points.
     const bool failing = static_cast<double>(pt.failures.total()) >= kFailingShare * static_cast<double>(bonds);
-    below = failing && pt.strain > out.peak_strain && pt.stress < s.stop_fraction * out.peak_stress ? below + 1 : 0;
+    below = failing && pt.strain > marks.peak_x && pt.stress < s.stop_fraction * marks.peak_stress ? below + 1 : 0;
     if (below >= 2 || pt.strain >= s.max_strain) break;
     if (control.adaptive()) {
       const double u = sim.max_bond_utilisation();
@@ -105,7 +96,10 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
     area += M_PI * p.radius[k] * p.radius[k];
   }
   d_mean /= static_cast<double>(p.size());
-  const auto check = quasi_static_warning(peak_speed / scene.gauge, d_mean,
+  out.crack_init_stress = marks.crack_init_stress;
+  out.peak_stress = marks.peak_stress;
+  out.peak_strain = marks.peak_x;
+  const auto check = quasi_static_warning(marks.peak_speed / scene.gauge, d_mean,
                                                     mass / (area * sim.settings().thickness), out.peak_stress);
   out.inertial_number = check.inertial_number;
   if (!check.quasi_static) out.warnings.push_back(check.message);

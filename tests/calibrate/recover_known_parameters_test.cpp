@@ -2,6 +2,7 @@
 // micro-parameters are recovered by the optimiser from Table 1, within the tolerances.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 
 #include "calibrate/calibration.hpp"
@@ -49,8 +50,30 @@ TEST_CASE("a calibration of kn and the bond tensile strength recovers the parame
 
   REQUIRE(r.best);
   INFO("result " << r.result << " after " << r.history.size() << " evaluations");
-  CHECK(r.targets_met);
+  CHECK(r.training_met);
   const lab::MicroParams& found = r.history[static_cast<std::size_t>(*r.best)].params;
   CHECK(found.contact.particle.kn == Approx(2.0e8).epsilon(0.08));
   CHECK(found.contact.bond.tensile_strength == Approx(11.0e6).epsilon(0.08));
+
+  // The holdout check: on packings the fit never saw, the found set behaves as the truth does
+  // there. The targets came from one packing, so the truth itself misses them on other
+  // packings by the seed scatter; the found set must miss them by the same amounts, within
+  // the tolerances.
+  REQUIRE(r.holdout.has_value());
+  REQUIRE(r.holdout->ok);
+  std::array<double, 4> truth_mean{};
+  for (std::uint64_t seed : spec.holdout_seeds) {
+    const TestOutcome hu = model.run(LabTest::uniaxial, truth, seed);
+    const TestOutcome hb = model.run(LabTest::brazilian, truth, seed);
+    truth_mean[0] += hu.values.at("E");
+    truth_mean[1] += hu.values.at("nu");
+    truth_mean[2] += hu.values.at("ucs");
+    truth_mean[3] += hb.values.at("tensile");
+  }
+  for (int k = 0; k < 4; ++k) {
+    const auto& t = spec.targets[static_cast<std::size_t>(k)];
+    const double truth_error = truth_mean[static_cast<std::size_t>(k)] / static_cast<double>(spec.holdout_seeds.size()) / t.value - 1;
+    INFO("property " << k << ": holdout error " << r.holdout->rel_error[static_cast<std::size_t>(k)] << ", truth's " << truth_error);
+    CHECK(std::fabs(r.holdout->rel_error[static_cast<std::size_t>(k)] - truth_error) <= t.tolerance);
+  }
 }
