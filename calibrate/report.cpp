@@ -295,8 +295,11 @@ std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& 
     const Target& t = spec.targets[static_cast<std::size_t>(k)];
     out << pad_cell(label(p), 27) << pad_cell(with_unit(p, t.value), 12);
     if (best) {
-      out << pad_cell(with_unit(p, best->mean[k]), 12) << pad_cell(with_unit(p, best->scatter[k], "%.2g"), 14)
-          << pad_cell(with_unit(p, standard_error(*best, k, spec.seeds.size()), "%.2g"), 12)
+      // One seed has no scatter to show: "-", not "0 GPa".
+      const bool one_seed = spec.seeds.size() < 2;
+      out << pad_cell(with_unit(p, best->mean[k]), 12)
+          << pad_cell(one_seed ? "-" : with_unit(p, best->scatter[k], "%.2g"), 14)
+          << pad_cell(one_seed ? "-" : with_unit(p, standard_error(*best, k, spec.seeds.size()), "%.2g"), 12)
           << pad_cell(format_printf("%+.2f", best->rel_error[k] * 100), 9)
           << pad_cell(std::string(within_tolerance(best->rel_error[k], t) ? "yes" : "no") + " (+-" +
                      format_printf("%g", t.tolerance * 100) + " %)",

@@ -113,3 +113,13 @@ TEST_CASE("a holdout seed that is also a training seed is refused, naming the fi
     CHECK_THAT(std::string(e.what()), Contains("holdout_seeds[1]") && Contains("training seed"));
   }
 }
+
+TEST_CASE("with one training seed the table shows no seed scatter: '-', not zero", "[calibrate][holdout]") {
+  CalibrationSpec spec = calibrate_test::shipped_spec();
+  spec.seeds = {1};
+  spec.budget.max_evaluations = 3;
+  const CalibrationResult r = run_calibration(spec, fake_macro_model());
+  const std::string table = summary_table(spec, r);
+  CHECK_THAT(table, !Contains(" 0 GPa"));
+  CHECK_THAT(table, Contains(" -  "));
+}
