@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <thread>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -36,6 +38,8 @@ int main(int argc, char** argv) {
   bench->add_flag("--json", json, "print one JSON object");
 
   auto* inputs = app.add_subcommand("inputs", "print the reference of every input field (docs/inputs.md), made from the schemas");
+  std::string schema_dir;
+  inputs->add_option("--json-schema", schema_dir, "write the JSON Schema files for editors into this folder instead");
   const auto lab = dem::cli::add_lab_command(app);
   const auto run = dem::cli::add_run_command(app);
   const auto converge = dem::cli::add_converge_command(app);
@@ -56,7 +60,16 @@ int main(int argc, char** argv) {
   }
   try {
     if (inputs->parsed()) {
-      std::cout << dem::lab::inputs_reference();
+      if (schema_dir.empty()) {
+        std::cout << dem::lab::inputs_reference();
+        return 0;
+      }
+      std::filesystem::create_directories(schema_dir);
+      for (const auto& [name, doc] : dem::lab::input_json_schemas()) {
+        const auto path = std::filesystem::path(schema_dir) / name;
+        std::ofstream(path) << doc.dump(2) << "\n";
+        std::cout << path.string() << "\n";
+      }
       return 0;
     }
     if (const int rc = lab(); rc >= 0) return rc;

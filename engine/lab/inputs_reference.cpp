@@ -32,4 +32,28 @@ std::string inputs_reference() {
   return out;
 }
 
+namespace {
+
+nlohmann::json schema_document(const std::string& title, nlohmann::json properties) {
+  return {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
+          {"title", title},
+          {"type", "object"},
+          {"additionalProperties", false},
+          {"properties", std::move(properties)}};
+}
+
+}  // namespace
+
+std::map<std::string, nlohmann::json> input_json_schemas() {
+  std::map<std::string, nlohmann::json> out;
+  out["micro-parameters.schema.json"] = schema_document(
+      "micro-parameters and model options (docs/inputs.md)", schema::json_schema_properties(micro_schema(), MicroParams{}));
+  out["lab-settings.schema.json"] = schema_document(
+      "lab settings (docs/inputs.md)", schema::json_schema_properties(lab_settings_schema(), LabSettings{}));
+  for (const LabTestType& t : lab_tests())
+    out[t.name + "-spec.schema.json"] = schema_document("spec of the lab test " + t.name + " (docs/inputs.md)",
+                                                        t.spec_json_schema());
+  return out;
+}
+
 }  // namespace dem::lab

@@ -43,6 +43,7 @@ struct LabTestType {
   std::function<std::vector<std::string>()> spec_fields;
   std::function<std::vector<schema::FieldInfo>()> spec_info;
   std::function<std::string()> spec_reference;  // a Markdown table of the spec fields
+  std::function<nlohmann::json()> spec_json_schema;  // the spec's JSON Schema properties (editors)
   std::function<SpecimenScale(const nlohmann::json& spec)> scale;
   // Runs one specimen of the (complete) spec with these micro-parameters, lab settings and seed.
   std::function<LabResult(const MicroParams&, const nlohmann::json& spec, const LabSettings&, std::uint64_t seed,
@@ -89,6 +90,7 @@ LabTestType make_lab_test(std::string name, std::string scene, std::string descr
   t.spec_fields = [&spec_schema] { return spec_schema.names(); };
   t.spec_info = [&spec_schema] { return schema::describe(spec_schema); };
   t.spec_reference = [&spec_schema] { return schema::markdown_table(spec_schema, Spec{}); };
+  t.spec_json_schema = [&spec_schema] { return schema::json_schema_properties(spec_schema, Spec{}); };
   t.scale = [parse, scale](const nlohmann::json& spec) { return scale(parse(spec, "spec")); };
   t.run = [parse, run](const MicroParams& p, const nlohmann::json& spec, const LabSettings& lab, std::uint64_t seed,
                        const RunContext& context) { return run(p, parse(spec, "spec"), lab, seed, context); };

@@ -30,3 +30,28 @@ TEST_CASE("the input reference lists every field of every schema once, with its 
   }
   CHECK_THAT(page, Contains("0.17 <= void_ratio <= 1"));
 }
+
+TEST_CASE("the JSON Schema files for editors hold every field with its range, choices and default", "[lab][schema]") {
+  const auto schemas = dem::lab::input_json_schemas();
+  REQUIRE(schemas.count("micro-parameters.schema.json") == 1);
+  REQUIRE(schemas.count("lab-settings.schema.json") == 1);
+  for (const auto& t : dem::lab::lab_tests()) REQUIRE(schemas.count(t.name + "-spec.schema.json") == 1);
+  const auto& micro = schemas.at("micro-parameters.schema.json");
+  CHECK(micro.at("additionalProperties") == false);
+  for (const auto& f : dem::lab::micro_schema().fields()) CHECK(micro.at("properties").contains(f.name));
+  // kn > 0 is an exclusive minimum; the envelope is one of its named readings; defaults are Table 1
+  CHECK(micro.at("properties").at("kn").at("exclusiveMinimum") == 0.0);
+  CHECK(micro.at("properties").at("kn").at("default") == 3.0e8);
+  CHECK(micro.at("properties").at("envelope").at("enum") == nlohmann::json({"printed", "closed"}));
+  const auto& lab = schemas.at("lab-settings.schema.json");
+  CHECK(lab.at("properties").at("loading").at("enum") == nlohmann::json({"fixed", "adaptive"}));
+}
+
+TEST_CASE("docs/schemas holds the JSON Schema files the schemas make", "[lab][schema]") {
+  for (const auto& [name, doc] : dem::lab::input_json_schemas()) {
+    INFO(name << " (else: dem inputs --json-schema docs/schemas)");
+    std::ifstream in(std::filesystem::path(DEM_SOURCE_DIR) / "docs/schemas" / name);
+    REQUIRE(in);
+    CHECK(nlohmann::json::parse(in) == doc);
+  }
+}
