@@ -265,11 +265,9 @@ class Driver {
     if (spec_.holdout_seeds.empty() || (options_.stop && options_.stop->load())) return std::nullopt;
     CalibrationSpec holdout = spec_;
     holdout.seeds = spec_.holdout_seeds;
-    EvaluatorOptions o;
-    o.db = options_.db;
-    o.campaign_name = (options_.campaign_name.empty() ? spec_.name : options_.campaign_name) + " holdout";
-    o.threads = options_.threads;
-    o.stop = options_.stop;
+    EvaluatorOptions o = evaluator_options();
+    o.on_evaluation = nullptr;  // not part of the fit's history, stop rules or progress
+    o.campaign_name = (o.campaign_name.empty() ? spec_.name : o.campaign_name) + " holdout";
     Evaluator evaluator(holdout, model_, o);
     return evaluator.evaluate(best.x, "holdout");
   }

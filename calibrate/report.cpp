@@ -306,7 +306,10 @@ std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& 
                  22);
       if (holdout)
         out << pad_cell(with_unit(p, holdout->mean[k]), 14)
-            << pad_cell(with_unit(p, standard_error(*holdout, k, spec.holdout_seeds.size()), "%.2g"), 12)
+            << pad_cell(spec.holdout_seeds.size() < 2
+                            ? "-"
+                            : with_unit(p, standard_error(*holdout, k, spec.holdout_seeds.size()), "%.2g"),
+                        12)
             << pad_cell(format_printf("%+.2f", holdout->rel_error[k] * 100), 9)
             << (within_tolerance(holdout->rel_error[k], t) ? "yes" : "no");
       out << "\n";

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <thread>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -13,6 +12,7 @@
 
 #include "engine/bench/scene_a.hpp"
 #include "dem/lab_command.hpp"
+#include "engine/fields/vtk_writer.hpp"
 #include "engine/lab/inputs_reference.hpp"
 #include "dem/converge_command.hpp"
 #include "common/cli_subcommand.hpp"
@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
       std::filesystem::create_directories(schema_dir);
       for (const auto& [name, doc] : dem::lab::input_json_schemas()) {
         const auto path = std::filesystem::path(schema_dir) / name;
-        std::ofstream(path) << doc.dump(2) << "\n";
+        dem::fields::write_file_atomically(path.string(), doc.dump(2) + "\n");
         std::cout << path.string() << "\n";
       }
       return 0;

@@ -74,26 +74,27 @@ void apply_section(Scene& scene, const nlohmann::json& object, FieldGroup group,
   scene.spec = test.complete_spec(spec, where);
 }
 
-// An option field's value as written on the command line: a number, or a name.
+// The value of an option field: its name as written, once the field knows it.
+template <class Field>
+nlohmann::json option_value(const Field& f, const std::string& text, const std::string& where) {
+  if (f.choice_index(text) < 0) throw_out_of_range(where, f.name, "'" + text + "'", f.allowed());
+  return text;
+}
+
+// A field's value as written on the command line: a number, or a name.
 nlohmann::json dimension_value(const std::string& test, const std::string& name, const std::string& text,
                                const std::string& where) {
   const auto group = field_group(test, name);
   if (group == FieldGroup::micro) {
     const auto& f = lab::micro_schema().field(name, where);
-    if (f.kind == schema::Kind::choice) {
-      if (f.choice_index(text) < 0) throw_out_of_range(where, name, "'" + text + "'", f.allowed());
-      return text;
-    }
+    if (f.kind == schema::Kind::choice) return option_value(f, text, where);
     lab::MicroParams probe;
     lab::micro_schema().set_text(probe, name, text, where);
     return f.get(probe);
   }
   if (group == FieldGroup::lab) {
     const auto& f = lab::lab_settings_schema().field(name, where);
-    if (f.kind == schema::Kind::choice) {
-      if (f.choice_index(text) < 0) throw_out_of_range(where, name, "'" + text + "'", f.allowed());
-      return text;
-    }
+    if (f.kind == schema::Kind::choice) return option_value(f, text, where);
   }
   // Spec fields may be options (choices) too: a text that is not a number stays a name, and
   // the test's own schema judges it when the plan is built.

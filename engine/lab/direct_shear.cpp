@@ -174,7 +174,7 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
   const std::size_t failures_before = sim->failures().size();
 
   const double sense = spec.shear_sense;
-  LoadingController control(s);
+  LoadingController control(s, static_cast<std::int64_t>(failures_before));
   // Stretches of constant speed: the shear displacement of a failure is that at its stretch's
   // start plus speed x time since then (with fixed loading one stretch from the start of shear).
   struct Stretch {
@@ -191,7 +191,6 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
   const double w = spec.residual_window;
   CurveLandmarks marks;
   bool peak_written = false;
-  auto failures_seen = static_cast<std::int64_t>(failures_before);
   while (true) {
     sim->advance(s.record_every);
     const Wall& a = sim->wall(box.upper);
@@ -225,11 +224,7 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
       r.residual_stress = mean_over(r.curve, pt.displacement - w, pt.displacement);
       break;
     }
-    if (control.adaptive()) {
-      const double u = sim->max_bond_utilisation();
-      move_walls(control.update(u, pt.failures.total() - failures_seen), pt.displacement);
-    }
-    failures_seen = pt.failures.total();
+    if (control.adaptive()) move_walls(control.update(sim->max_bond_utilisation(), pt.failures.total()), pt.displacement);
   }
   if (context.snapshot) {
     auto paths = context.snapshot(*sim, "end");

@@ -5,19 +5,21 @@
 
 namespace dem::lab {
 
-LoadingController::LoadingController(const LabSettings& s)
+LoadingController::LoadingController(const LabSettings& s, std::int64_t failures)
     : adaptive_(s.loading == Loading::adaptive),
       reference_(s.loading_speed),
       largest_(s.loading == Loading::adaptive ? s.speed_factor * s.loading_speed : s.loading_speed),
       slow_(s.slow_utilisation),
       fast_(s.fast_utilisation),
       calm_records_(s.calm_records),
+      failures_(failures),
       // Start at the reference: the first point measures the specimen before it speeds up.
       speed_(s.loading_speed) {}
 
-double LoadingController::update(double utilisation, std::int64_t new_failures) {
+double LoadingController::update(double utilisation, std::int64_t failures) {
   if (!adaptive_) return speed_;
-  since_failure_ = new_failures > 0 ? 0 : since_failure_ + 1;
+  since_failure_ = failures > failures_ ? 0 : since_failure_ + 1;
+  failures_ = failures;
   double target = reference_;
   if (since_failure_ >= calm_records_ && utilisation < slow_) {
     // 1 at fast_ and below, 0 at slow_: the exponent of the speed ratio.

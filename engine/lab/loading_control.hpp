@@ -24,13 +24,14 @@ namespace dem::lab {
 
 class LoadingController {
  public:
-  explicit LoadingController(const LabSettings& s);
+  // failures: the simulation's bond failures so far (those before the loading are not new).
+  LoadingController(const LabSettings& s, std::int64_t failures);
 
   double speed() const { return speed_; }
 
-  // After a curve point: the utilisation of the most loaded intact bond and the number of
-  // bond failures since the previous point. Returns the speed for the next interval.
-  double update(double utilisation, std::int64_t new_failures);
+  // After a curve point: the utilisation of the most loaded intact bond and the simulation's
+  // bond failures so far. Returns the speed for the next interval.
+  double update(double utilisation, std::int64_t failures);
 
   // Whether update needs the utilisation (the fixed control ignores it, so callers can skip
   // measuring it).
@@ -40,6 +41,7 @@ class LoadingController {
   bool adaptive_;
   double reference_, largest_, slow_, fast_;
   int calm_records_;
+  std::int64_t failures_;  // at the previous point
   int since_failure_ = 0;
   double speed_;
 };

@@ -44,7 +44,7 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
                         PlatenOutcome& out) {
   const auto t0 = std::chrono::steady_clock::now();
   const double dt = sim.time_step();
-  LoadingController control(s);
+  LoadingController control(s, static_cast<std::int64_t>(sim.failures().size()));
   auto move_platens = [&](double speed) {
     sim.wall(scene.top).velocity = Vec2(0, -0.5 * speed);
     sim.wall(scene.bottom).velocity = Vec2(0, 0.5 * speed);
@@ -61,7 +61,7 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
   CurveLandmarks marks;
   int below = 0;
   const double bonds = static_cast<double>(sim.bond_count());
-  std::int64_t steps = 0, failures_before = 0;
+  std::int64_t steps = 0;
   while (steps < max_steps) {
     sim.advance(s.record_every);
     steps += s.record_every;
@@ -80,11 +80,7 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
     const bool failing = static_cast<double>(pt.failures.total()) >= kFailingShare * static_cast<double>(bonds);
     below = failing && pt.strain > marks.peak_x && pt.stress < s.stop_fraction * marks.peak_stress ? below + 1 : 0;
     if (below >= 2 || pt.strain >= s.max_strain) break;
-    if (control.adaptive()) {
-      const double u = sim.max_bond_utilisation();
-      move_platens(control.update(u, pt.failures.total() - failures_before));
-    }
-    failures_before = pt.failures.total();
+    if (control.adaptive()) move_platens(control.update(sim.max_bond_utilisation(), pt.failures.total()));
   }
   out.final_stress = out.curve.empty() ? 0.0 : out.curve.back().stress;
   // Quasi-static check at the peak stress (docs/speed-accuracy.md).

@@ -26,14 +26,14 @@ LabSettings adaptive(double factor = 8.0) {
 TEST_CASE("fixed loading never changes the speed", "[loading]") {
   LabSettings s;
   s.loading_speed = 0.02;
-  LoadingController c(s);
+  LoadingController c(s, 0);
   CHECK_FALSE(c.adaptive());
   for (double u : {0.0, 0.5, 1.2}) CHECK(c.update(u, 0) == 0.02);
   CHECK(c.update(0.1, 10) == 0.02);
 }
 
 TEST_CASE("adaptive loading starts at the reference and speeds up only after calm_records calm points", "[loading]") {
-  LoadingController c(adaptive());
+  LoadingController c(adaptive(), 0);
   CHECK(c.speed() == 0.05);
   CHECK(c.update(0.1, 0) == 0.05);  // 1 calm point
   CHECK(c.update(0.1, 0) == 0.05);  // 2
@@ -45,18 +45,19 @@ TEST_CASE("adaptive loading starts at the reference and speeds up only after cal
 }
 
 TEST_CASE("a failure drops the speed to the reference at once and restarts the calm count", "[loading]") {
-  LoadingController c(adaptive());
-  for (int k = 0; k < 10; ++k) c.update(0.2, 0);
+  // 7 failures before the loading started: they are not new.
+  LoadingController c(adaptive(), 7);
+  for (int k = 0; k < 10; ++k) c.update(0.2, 7);
   REQUIRE(c.speed() == Approx(0.40));
-  CHECK(c.update(0.2, 1) == 0.05);
-  CHECK(c.update(0.2, 0) == 0.05);
-  CHECK(c.update(0.2, 0) == 0.05);
-  CHECK(c.update(0.2, 0) == Approx(0.10));
+  CHECK(c.update(0.2, 8) == 0.05);
+  CHECK(c.update(0.2, 8) == 0.05);
+  CHECK(c.update(0.2, 8) == 0.05);
+  CHECK(c.update(0.2, 8) == Approx(0.10));
 }
 
 TEST_CASE("the speed falls geometrically between fast_utilisation and slow_utilisation", "[loading]") {
   for (double u : {0.6, 0.65, 0.75, 0.85, 0.9, 0.95}) {
-    LoadingController c(adaptive(16.0));
+    LoadingController c(adaptive(16.0), 0);
     for (int k = 0; k < 20; ++k) c.update(0.0, 0);
     REQUIRE(c.speed() == Approx(0.8));
     // 16^t with t = (0.9 - u)/0.3 clipped to [0, 1]; a drop takes effect at once.
@@ -67,11 +68,13 @@ TEST_CASE("the speed falls geometrically between fast_utilisation and slow_utili
 }
 
 TEST_CASE("the speed never leaves [loading_speed, speed_factor x loading_speed] on a long scripted signal", "[loading]") {
-  LoadingController c(adaptive(8.0));
+  LoadingController c(adaptive(8.0), 0);
+  std::int64_t total = 0;
   for (int k = 0; k < 2000; ++k) {
     const double u = 0.5 + 0.5 * std::sin(0.07 * k);
     const std::int64_t failures = (k % 97 == 0) ? 2 : 0;
-    const double v = c.update(u, failures);
+    total += failures;
+    const double v = c.update(u, total);
     REQUIRE(v >= 0.05);
     REQUIRE(v <= 0.40 * (1 + 1e-12));
     if (failures > 0 || u >= 0.9) REQUIRE(v == 0.05);

@@ -179,12 +179,23 @@ BondConstants make_bond_constants(double r1, double r2, double centre_gap, doubl
   return c;
 }
 
+namespace {
+
+// R_sb and R_rb of a bond under the normal force fn (Eqs. 9, 10).
+struct EnvelopeStrengths {
+  double shear, rolling;
+};
+EnvelopeStrengths envelope_strengths(double fn, const BondConstants& c, BondEnvelope e) {
+  const double shape = envelope_shape(stress_ratio(fn, c.r_cb, c.r_tb), e);
+  return {c.shear_scale * shape, c.rolling_scale * shape};
+}
+
+}  // namespace
+
 BondFailureType classify_failure(double fn, double fs, double m, const BondConstants& c, BondEnvelope e) {
   if (fn >= c.r_cb) return BondFailureType::compressive;  // Eq. 2, compressive limit (f = 0)
   if (-fn >= c.r_tb) return BondFailureType::tensile;     // Eq. 2, tensile limit (f = 1)
-  const double shape = envelope_shape(stress_ratio(fn, c.r_cb, c.r_tb), e);
-  const double r_sb = c.shear_scale * shape;    // Eq. 9
-  const double r_rb = c.rolling_scale * shape;  // Eq. 10
+  const auto [r_sb, r_rb] = envelope_strengths(fn, c, e);  // Eqs. 9, 10
   // Eq. 8 as an inequality: the bond fails on or outside the ellipse.
   if (fs * fs * (r_rb * r_rb) + m * m * (r_sb * r_sb) >= (r_sb * r_sb) * (r_rb * r_rb))
     return fn < 0.0 ? BondFailureType::tst : BondFailureType::cst;
@@ -194,8 +205,7 @@ BondFailureType classify_failure(double fn, double fs, double m, const BondConst
 double bond_utilisation(double fn, double fs, double m, const BondConstants& c, BondEnvelope e) {
   const double normal = std::max(fn / c.r_cb, -fn / c.r_tb);  // Eq. 2 cut-offs
   if (normal >= 1.0) return normal;
-  const double shape = envelope_shape(stress_ratio(fn, c.r_cb, c.r_tb), e);
-  const double r_sb = c.shear_scale * shape, r_rb = c.rolling_scale * shape;  // Eqs. 9, 10
+  const auto [r_sb, r_rb] = envelope_strengths(fn, c, e);  // Eqs. 9, 10
   if (!(r_sb > 0.0) || !(r_rb > 0.0))
     return fs == 0.0 && m == 0.0 ? normal : std::numeric_limits<double>::infinity();
   const double a = fs / r_sb, b = m / r_rb;

@@ -107,6 +107,15 @@ inline ParticlePart particle_part(const PairMotion& g, double fs_old, double m_o
   return out;
 }
 
+// The overlap of pair k (negative: a gap) at the current positions, for the loops outside the
+// time step (energy, bond installation, utilisation); the step's own loops compute it inline.
+double pair_overlap(const Particles& p, const PairTopology& t, std::size_t k) {
+  const std::int32_t a = t.i[k], b = t.j[k];
+  const double dx = p.x[a] - (p.x[b] + t.shift_x[k]);
+  const double dy = p.y[a] - (p.y[b] + t.shift_y[k]);
+  return p.radius[a] + p.radius[b] - std::sqrt(dx * dx + dy * dy);
+}
+
 }  // namespace
 
 template <bool kBonds, bool kRolling>
@@ -310,9 +319,7 @@ double RockContactLaw::stored_energy(const PairStepInput& in, const History& h) 
   double e = 0.0;
   for (std::size_t k = 0; k < t.size(); ++k) {
     const std::int32_t a = t.i[k], b = t.j[k];
-    const double dx = p.x[a] - (p.x[b] + t.shift_x[k]);
-    const double dy = p.y[a] - (p.y[b] + t.shift_y[k]);
-    const double overlap = p.radius[a] + p.radius[b] - std::sqrt(dx * dx + dy * dy);
+    const double overlap = pair_overlap(p, t, k);
     if (overlap > 0) {
       e += 0.5 * pc.kn * overlap * overlap + spring_energy(h.shear_p[k], 1.0 / pc.ks);
       if (pc.beta > 0) {
@@ -339,9 +346,7 @@ std::size_t RockContactLaw::install_bonds(const PairStepInput& in, History& h, d
   for (std::size_t k = 0; k < t.size(); ++k) {
     const std::int32_t a = t.i[k], b = t.j[k];
     if (h.state[k] != BondState::none || !may_bond(a, b)) continue;
-    const double dx = p.x[a] - (p.x[b] + t.shift_x[k]);
-    const double dy = p.y[a] - (p.y[b] + t.shift_y[k]);
-    const double overlap = p.radius[a] + p.radius[b] - std::sqrt(dx * dx + dy * dy);
+    const double overlap = pair_overlap(p, t, k);
     if (-overlap > max_gap) continue;
     const BondConstants c = make_bond_constants(p.radius[a], p.radius[b], -overlap, in.thickness, p_.bond);
     // Bonds form at zero force at the current geometry (MODEL-NOTES, bond installation).
@@ -407,11 +412,7 @@ double RockContactLaw::max_bond_utilisation(const PairStepInput& in, const Histo
   double u = 0.0;
   for (std::size_t k = 0; k < t.size(); ++k) {
     if (h.state[k] != BondState::intact) continue;
-    const std::int32_t a = t.i[k], b = t.j[k];
-    const double dx = p.x[a] - (p.x[b] + t.shift_x[k]);
-    const double dy = p.y[a] - (p.y[b] + t.shift_y[k]);
-    const double overlap = p.radius[a] + p.radius[b] - std::sqrt(dx * dx + dy * dy);
-    const double fn = h.kn_b[k] * (overlap - h.overlap0[k]);  // Eq. 2
+    const double fn = h.kn_b[k] * (pair_overlap(p, t, k) - h.overlap0[k]);  // Eq. 2
     u = std::max(u, bond_utilisation(fn, h.shear_b[k], h.moment_b[k], h.bond_constants(k), p_.bond.envelope));
   }
   return u;
