@@ -7,6 +7,7 @@ add_library(dem_calibrate STATIC
   objective.cpp
   macro_model.cpp
   fake_model.cpp
+  test_run.cpp
   evaluator.cpp
   polish.cpp
   calibration.cpp
@@ -17,7 +18,7 @@ target_include_directories(dem_calibrate PUBLIC ${PROJECT_SOURCE_DIR})
 # GCC 12 reports Eigen's AVX-512 horizontal sums as maybe-uninitialized (a known false positive
 # inside avx512fintrin.h); the small dense solves of the polish are the only Eigen code here.
 set_source_files_properties(polish.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
-target_link_libraries(dem_calibrate PUBLIC dem_flags dem_engine dem_store dem_runs dem_plot NLopt::nlopt
+target_link_libraries(dem_calibrate PUBLIC dem_flags dem_engine dem_store dem_runs dem_plot dem_cluster NLopt::nlopt
                                             nlohmann_json::nlohmann_json Eigen3::Eigen)
 
 add_executable(calibrate main.cpp real_model.cpp)

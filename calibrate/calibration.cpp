@@ -135,6 +135,7 @@ class Driver {
     o.campaign_name = options_.campaign_name;
     o.threads = options_.threads;
     o.stop = options_.stop;
+    o.coordinator = options_.coordinator;
     o.on_evaluation = [this](const EvaluationRecord& r) { on_evaluation(r); };
     return o;
   }

@@ -41,6 +41,7 @@ struct CalibrationOptions {
   // Set by a signal: no further test run starts, and the calibration ends with
   // store::RunInterrupted; finished evaluations and runs are kept and replayed on resume.
   const std::atomic<bool>* stop = nullptr;
+  cluster::Coordinator* coordinator = nullptr;  // a cluster job's rank 0: test runs go to its ranks
 };
 
 struct CalibrationResult {

@@ -16,6 +16,7 @@
 #include <set>
 #include <thread>
 
+#include "calibrate/test_run.hpp"
 #include "common/code_identity.hpp"
 #include "common/format.hpp"
 #include "engine/core/model_version.hpp"
@@ -37,26 +38,6 @@ std::string format12(double v) {
   return buffer;
 }
 
-// The value of a required outcome, or an error text.
-std::optional<std::string> check_outcome(const TestOutcome& out, const char* name) {
-  const auto it = out.values.find(name);
-  if (it == out.values.end()) return std::string("the model returned no '") + name + "'";
-  if (!(std::isfinite(it->second) && it->second > 0)) {
-    char buffer[128];
-    std::snprintf(buffer, sizeof buffer, "%s = %g is not a positive finite number", name, it->second);
-    return std::string(buffer);
-  }
-  return std::nullopt;
-}
-
-std::optional<std::string> check_outcome(LabTest test, const TestOutcome& out) {
-  if (test == LabTest::uniaxial) {
-    for (const char* n : {"E", "nu", "ucs"})
-      if (auto e = check_outcome(out, n)) return e;
-    return std::nullopt;
-  }
-  return check_outcome(out, "tensile");
-}
 
 // The parameters as they enter the keys: numbers to 12 significant digits, options by name.
 nlohmann::json key_params(const lab::MicroParams& p) {
@@ -239,7 +220,9 @@ store::RunRequest Evaluator::request_of(const Task& task) const {
 
 void Evaluator::run_pool(std::vector<Task>& tasks) {
   if (tasks.empty()) return;
-  int threads = options_.threads > 0 ? options_.threads : static_cast<int>(std::thread::hardware_concurrency());
+  int threads = options_.coordinator ? options_.coordinator->slots()
+                : options_.threads > 0  ? options_.threads
+                                        : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::clamp(threads, 1, static_cast<int>(tasks.size()));
   store::ResultsDb* db = options_.db;
   const auto t0 = Clock::now();
@@ -260,16 +243,9 @@ void Evaluator::run_pool(std::vector<Task>& tasks) {
       job.run = [this, &task](const store::Claim&) {
         shared_->model_calls.fetch_add(1);
         task.executed = true;
-        const TestOutcome out = model_.run(task.test, *task.params, task.seed);
-        if (auto err = check_outcome(task.test, out)) throw std::runtime_error(*err);
-        store::RunResult result;
-        result.outcomes = out.values;
-        for (const auto& c : out.curves) result.series.push_back({c.name, c.x, c.y});
-        result.wall_s = out.wall_s;
-        result.particles = out.particles;
-        result.steps = out.steps;
-        result.threads = out.threads;
-        return result;
+        const auto local = [&] { return run_test(model_, task.test, *task.params, task.seed); };
+        if (!options_.coordinator) return local();
+        return options_.coordinator->run(test_work(task.test, *task.params, task.seed), local);
       };
       jobs.push_back(std::move(job));
     }

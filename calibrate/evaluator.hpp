@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "calibrate/macro_model.hpp"
+#include "cluster/coordinator.hpp"
 #include "calibrate/objective.hpp"
 #include "calibrate/parameter_space.hpp"
 #include "calibrate/spec.hpp"
@@ -65,6 +66,9 @@ struct EvaluatorOptions {
   // Set by a signal: no further run is claimed, and evaluate() throws store::RunInterrupted
   // before recording the batch (its finished runs stay in the database for the resume).
   const std::atomic<bool>* stop = nullptr;
+  // A cluster job's rank 0: the test runs of a batch go to its ranks (one at a time each), the
+  // database stays here. nullptr: they run in this process on `threads` workers.
+  cluster::Coordinator* coordinator = nullptr;
 };
 
 // Thrown when another live process runs the same calibration campaign.

@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -22,6 +24,9 @@
 #include "calibrate/compare.hpp"
 #include "calibrate/fake_model.hpp"
 #include "calibrate/real_model.hpp"
+#include "calibrate/test_run.hpp"
+#include "cluster/coordinator.hpp"
+#include "cluster/mpi_transport.hpp"
 #include "calibrate/report.hpp"
 #include "calibrate/spec.hpp"
 #include "common/errors.hpp"
@@ -104,11 +109,21 @@ MacroModel make_model(const CalibrationSpec& spec, const CommonOptions& o, int& 
   return real_macro_model(spec, std::max(1, total / workers), &dem::stop_requested());
 }
 
-CalibrationOptions calibration_options(dem::store::ResultsDb& db, int workers, const CommonOptions& o) {
+// A rank of a cluster job runs one test at a time, with the cores its node gives it.
+MacroModel make_rank_model(const CalibrationSpec& spec, const CommonOptions& o, const dem::cluster::Transport& t) {
+  if (o.model == "fake") return fake_macro_model();
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = o.threads > 0 ? o.threads : std::max(1, cores / std::max(1, t.ranks_on_node()));
+  return real_macro_model(spec, threads, &dem::stop_requested());
+}
+
+CalibrationOptions calibration_options(dem::store::ResultsDb& db, int workers, const CommonOptions& o,
+                                       dem::cluster::Coordinator* coordinator) {
   CalibrationOptions c;
   c.db = &db;
   c.threads = workers;
   c.stop = &dem::stop_requested();
+  c.coordinator = coordinator;
   if (!o.quiet) c.progress = [](const Progress& p) { std::cerr << progress_line(p) << std::endl; };
   return c;
 }
@@ -129,6 +144,16 @@ std::vector<Algorithm> parse_algorithms(const std::string& list) {
 
 int main(int argc, char** argv) {
   dem::install_stop_handlers("calibrate");
+  // Under mpirun: rank 0 calibrates (and alone opens the database), the other ranks run the
+  // test runs it hands out (docs/cluster.md).
+  std::unique_ptr<dem::cluster::Transport> cluster;
+  try {
+    cluster = dem::cluster::join_mpi_job(&argc, &argv);
+  } catch (const std::exception& e) {
+    std::cerr << "calibrate: " << e.what() << "\n";
+    return 2;
+  }
+  const bool serving = cluster && cluster->rank() > 0;
   CLI::App app{"calibrate: fit the cemented-rock micro-parameters to the Table 2 macro properties"};
   CommonOptions main_opts, compare_opts;
   std::string output = "results/calibrated.json", algorithm;
@@ -179,14 +204,26 @@ int main(int argc, char** argv) {
     const std::vector<Algorithm> list = comparing ? parse_algorithms(algorithms) : std::vector<Algorithm>{};
 
     int workers = 1;
-    const MacroModel model = make_model(spec, o, workers);
+    const MacroModel model = cluster && cluster->size() > 1 ? make_rank_model(spec, o, *cluster) : make_model(spec, o, workers);
+    if (serving) {
+      dem::cluster::ServeOptions serve;
+      serve.stop = &dem::stop_requested();
+      dem::cluster::serve(*cluster, test_handler(model), serve);
+      return 0;
+    }
+    std::optional<dem::cluster::Coordinator> coordinator;
+    if (cluster && cluster->size() > 1) {
+      dem::cluster::CoordinatorOptions c;
+      c.stop = &dem::stop_requested();
+      coordinator.emplace(*cluster, c);
+    }
     dem::store::ResultsDb db(o.db);
 
     if (comparing) {
       CompareOptions c;
       c.algorithms = list;
       c.starts = starts;
-      c.calibration = calibration_options(db, workers, o);
+      c.calibration = calibration_options(db, workers, o, coordinator ? &*coordinator : nullptr);
       const auto rows = compare_algorithms(spec, model, c);
       if (o.json)
         std::cout << compare_json(rows).dump() << "\n";
@@ -195,7 +232,7 @@ int main(int argc, char** argv) {
       return 0;
     }
 
-    const CalibrationResult result = run_calibration(spec, model, calibration_options(db, workers, o));
+    const CalibrationResult result = run_calibration(spec, model, calibration_options(db, workers, o, coordinator ? &*coordinator : nullptr));
     const std::string chart = chart_path_for(output);
     if (result.best) {
       write_file_atomic(output, calibrated_json(spec, result).dump(2) + "\n");
@@ -213,7 +250,7 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const dem::InputError& e) {
-    std::cerr << "calibrate: input error: " << e.what() << "\n";
+    if (!serving) std::cerr << "calibrate: input error: " << e.what() << "\n";
     return 2;
   } catch (const dem::store::RunInterrupted& e) {
     std::cerr << "calibrate: " << e.what() << "\n";

@@ -12,3 +12,17 @@ if(DEM_BUILD_TESTS)
   find_package(Catch2 2 REQUIRED)
   include(Catch)
 endif()
+
+# Optional: OpenMPI (libopenmpi-dev, openmpi-bin) for campaigns and calibrations over several
+# ranks (cluster/). Without it everything builds and runs as one process.
+option(DEM_WITH_MPI "Build the MPI cluster transport when MPI is found" ON)
+set(DEM_HAVE_MPI OFF)
+if(DEM_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only; no deprecated C++ bindings
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(DEM_HAVE_MPI ON)
+  else()
+    message(STATUS "MPI not found: the cluster transport is left out (install libopenmpi-dev to have it)")
+  endif()
+endif()

@@ -11,6 +11,7 @@ add_library(dem_common STATIC
   paths.cpp
   code_identity.cpp
   stop_signals.cpp
+  atomic_file.cpp
 )
 target_include_directories(dem_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem_common PUBLIC dem_flags fmt::fmt nlohmann_json::nlohmann_json)

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
       std::filesystem::create_directories(schema_dir);
       for (const auto& [name, doc] : dem::lab::input_json_schemas()) {
         const auto path = std::filesystem::path(schema_dir) / name;
-        dem::fields::write_file_atomically(path.string(), doc.dump(2) + "\n");
+        dem::write_file_atomically(path.string(), doc.dump(2) + "\n");
         std::cout << path.string() << "\n";
       }
       return 0;

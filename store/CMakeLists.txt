@@ -7,6 +7,8 @@ add_library(dem_store STATIC
   query_format.cpp
   results_db.cpp
   run_queue.cpp
+  run_result_codec.cpp
+  shard_merge.cpp
 )
 target_include_directories(dem_store PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem_store PUBLIC dem_common dem_flags SQLite::SQLite3 nlohmann_json::nlohmann_json)

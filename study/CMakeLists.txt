@@ -6,13 +6,14 @@ find_package(Threads REQUIRED)
 add_library(dem_study STATIC
   campaign.cpp
   sweep.cpp
+  cluster_sweep.cpp
   queries.cpp
   plots.cpp
   cli.cpp
 )
 target_include_directories(dem_study PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem_study
-  PUBLIC dem_flags dem_engine dem_store dem_runs dem_plot nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC dem_flags dem_engine dem_store dem_runs dem_plot dem_cluster nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE CLI11::CLI11)
 
 add_executable(study main.cpp real_runner.cpp)

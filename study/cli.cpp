@@ -4,6 +4,9 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <thread>
+#include <utility>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -14,7 +17,9 @@
 #include "common/format.hpp"
 #include "common/schema_json.hpp"
 #include "engine/core/model_version.hpp"
+#include "store/shard_merge.hpp"
 #include "study/campaign.hpp"
+#include "study/cluster_sweep.hpp"
 #include "study/plots.hpp"
 #include "study/queries.hpp"
 
@@ -64,10 +69,27 @@ std::string fields_table(const Scene& scene, const std::string& scale) {
   return out.str();
 }
 
+// "I/N" with 1 <= I <= N.
+std::pair<int, int> parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  const auto whole = [](const std::string& t, int& v) {
+    if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos) return false;
+    v = std::stoi(t);
+    return true;
+  };
+  int index = 0, count = 0;
+  if (slash == std::string::npos || !whole(text.substr(0, slash), index) || !whole(text.substr(slash + 1), count) ||
+      count < 1 || index < 1 || index > count)
+    throw InputError("--shard '" + text + "': give I/N, this shard's number I and the number of shards N, 1 <= I <= N (e.g. 2/4)");
+  return {index, count};
+}
+
 struct SweepArgs {
   std::vector<std::string> dims;
   std::string campaign = default_campaign_file(), db = kDefaultDbPath, scale, parameters, cache_dir;
   std::string converged;  // "": converged/ beside the campaign file; "none": lab defaults
+  std::string shard;      // "I/N": this share of the plan only
+  std::string artifacts = "shared";  // under mpirun: shared (ranks write into the results folder) or send
   int jobs = 0;
   bool fields = false, json = false, dry_run = false, accept_unmet = false, quiet = false;
   double stale_after = store::QueuePolicy{}.stale_after_s, heartbeat = store::QueuePolicy{}.heartbeat_s;
@@ -89,7 +111,11 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
       throw InputError("--converged: '" + a.converged + "' is not a directory (or give none)");
     request.converged = lab::read_converged_settings(dir, campaign.base.test);
   }
-  const SweepPlan plan = build_plan(campaign, request, ctx.code_version);
+  SweepPlan plan = build_plan(campaign, request, ctx.code_version);
+  if (!a.shard.empty()) {
+    const auto [index, count] = parse_shard(a.shard);
+    plan.runs = shard_of(plan.runs, index, count);
+  }
   if (!plan.notice.empty()) err << "study: notice: " << plan.notice << "\n";
   for (const auto& line : plan.settings_notes) err << "study: lab " << line << "\n";
   if (a.stale_after <= a.heartbeat)
@@ -119,24 +145,58 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
                              (ctx.backend.name.empty() ? std::string("none") : ctx.backend.name) +
                              ")");
 
+  // Under mpirun the ranks but 0 run what rank 0 hands them and never open the database; rank
+  // 0 claims, records and computes one run itself when every other rank is busy.
+  const bool in_job = ctx.cluster && ctx.cluster->size() > 1;
+  const int cores = ctx.cores > 0 ? ctx.cores : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  PlannedRunSite site;
+  site.threads = a.jobs > 0 ? a.jobs : in_job ? std::max(1, cores / std::max(1, ctx.cluster->ranks_on_node())) : 1;
+  site.db_dir = db_dir(a.db);
+  site.cache_dir = a.cache_dir == "none" ? ""
+                   : a.cache_dir.empty() ? (db_dir(a.db) / "cache" / "samples").string()
+                                         : a.cache_dir;
+  if (a.fields) site.field_root = (db_dir(a.db) / "fields" / plan.campaign_name).string();
+  if (in_job && ctx.cluster->rank() > 0) {
+    ServeSweepOptions serve;
+    serve.site = site;
+    serve.artifacts = a.artifacts == "send" ? ArtifactRoute::send : ArtifactRoute::shared;
+    if (serve.artifacts == ArtifactRoute::send && a.cache_dir.empty())
+      serve.site.cache_dir = (std::filesystem::temp_directory_path() / "dem-sample-cache").string();
+    serve.stop = ctx.stop;
+    serve_sweep(*ctx.cluster, plan.runs, ctx.backend.run, serve);
+    return 0;
+  }
+  std::optional<cluster::Coordinator> coordinator;
+  if (in_job) {
+    cluster::CoordinatorOptions c;
+    c.file_root = site.db_dir;
+    c.stop = ctx.stop;
+    coordinator.emplace(*ctx.cluster, c);
+  }
+
   store::ResultsDb db(a.db);
   const std::int64_t campaign_id =
       db.ensure_campaign("sweep", plan.campaign_name, plan.campaign_spec, ctx.code_version, to_json(code_identity()));
   SweepOptions options;
+  options.coordinator = coordinator ? &*coordinator : nullptr;
+  options.threads_per_run = site.threads;
   options.cores = ctx.cores;
   options.jobs = a.jobs;
   options.policy.stale_after_s = a.stale_after;
   options.policy.heartbeat_s = a.heartbeat;
   options.stop = ctx.stop;
   options.progress = a.quiet ? nullptr : &err;
-  options.cache_dir = a.cache_dir == "none" ? ""
-                      : a.cache_dir.empty() ? (db_dir(a.db) / "cache" / "samples").string()
-                                            : a.cache_dir;
-  if (a.fields) options.field_root = (db_dir(a.db) / "fields" / plan.campaign_name).string();
+  options.cache_dir = site.cache_dir;
+  options.field_root = site.field_root;
 
   err << "study: campaign " << plan.campaign_name << " (id " << campaign_id << "), scale "
       << (plan.scale.empty() ? "base" : plan.scale) << ", parameters " << plan.parameters_source << ": "
-      << plan.runs.size() << " runs (" << dims_text << "), database " << a.db << "\n";
+      << plan.runs.size() << " runs (" << dims_text << (a.shard.empty() ? "" : ", shard " + a.shard) << "), database "
+      << a.db << "\n";
+  if (coordinator)
+    err << "study: MPI job of " << ctx.cluster->size() << " ranks: " << coordinator->slots()
+        << " runs at once (rank 0 computes one when the others are busy), " << site.threads << " thread(s) per run, artifacts "
+        << a.artifacts << "\n";
   const SweepReport report = run_sweep(db, campaign_id, plan.runs, ctx.backend.run, options, plan.parameters_source);
 
   if (a.json) {
@@ -158,6 +218,12 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
         out << "  " << to_string(r.outcome) << " [" << r.index + 1 << "] run " << r.run_id << " " << r.label << ": "
             << r.error << "\n";
     if (report.interrupted) out << "interrupted: run the same command again to resume\n";
+    if (coordinator) {
+      const cluster::CoordinatorStats st = coordinator->stats();
+      out << "cluster: " << st.remote_runs << " runs on other ranks, " << st.local_runs << " on rank 0; "
+          << st.messages_received << " messages (" << format_number(st.bytes_received / 1e6, 3) << " MB) received, "
+          << st.messages_sent << " sent\n";
+    }
   }
   return report.exit_code();
 }
@@ -198,6 +264,14 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
                     "directory of chosen-<test>.json (`dem converge choose TEST`) whose loading rate, time step and "
                     "damping apply where the campaign sets none (default: converged/ beside the campaign file; "
                     "none: the lab defaults)");
+  sweep->add_option("--shard", sw.shard,
+                    "I/N: run only shard I of N (every N-th run of the plan from the I-th), for job arrays; merge the "
+                    "shard databases with `study merge`");
+  sweep->add_option("--artifacts", sw.artifacts,
+                    "under mpirun: shared (every rank writes fields into the results folder) or send (ranks send them "
+                    "to rank 0, for nodes that do not see that folder)")
+      ->check(CLI::IsMember({"shared", "send"}))
+      ->capture_default_str();
   sweep->add_option("--cache-dir", sw.cache_dir, "sample cache directory (default: DB_DIR/cache/samples; 'none': no cache)");
 
   std::string db_path = kDefaultDbPath;
@@ -215,6 +289,14 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   add_db(list);
   add_format(list);
   list->add_option("--stale-after", stale_after, "seconds without heartbeat that make a running run stale")
+      ->capture_default_str();
+
+  std::vector<std::string> shard_dbs;
+  std::string into = kDefaultDbPath;
+  auto* merge = app.add_subcommand("merge", "combine shard databases (study sweep --shard I/N) into one, idempotently");
+  merge->add_option("shards", shard_dbs, "shard databases")->required();
+  merge->add_option("--into", into, "results database to merge into")->capture_default_str();
+  merge->add_option("--stale-after", stale_after, "seconds without heartbeat after which a running run is taken over")
       ->capture_default_str();
 
   std::int64_t run_id = 0;
@@ -286,6 +368,22 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
       const std::string s = scale.empty() ? c.default_scale : scale;
       out << fields_table(scaled_scene(c, s), s);
       return 0;
+    }
+    if (*merge) {
+      store::ResultsDb target(into);
+      std::int64_t added = 0, already = 0, incomplete = 0, busy = 0;
+      for (const auto& r : store::merge_shards(target, shard_dbs, stale_after)) {
+        out << r.shard << ": " << r.added << " runs added, " << r.already << " already complete, " << r.incomplete
+            << " not complete in the shard" << (r.busy ? ", " + std::to_string(r.busy) + " busy in the target" : "") << "\n";
+        added += r.added;
+        already += r.already;
+        incomplete += r.incomplete;
+        busy += r.busy;
+      }
+      out << "merged " << shard_dbs.size() << " shard(s) into " << into << ": " << added << " added, " << already
+          << " already complete, " << incomplete << " not complete (queued; `study sweep` on " << into
+          << " or the shard runs them)\n";
+      return busy > 0 ? 1 : 0;
     }
     if (*upgrade) {
       if (!std::filesystem::exists(db_path)) throw InputError("--db " + db_path + ": no such database");

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "engine/core/model_version.hpp"
+#include "cluster/transport.hpp"
 #include "study/sweep.hpp"
 
 namespace dem::study {
@@ -20,6 +21,7 @@ struct CliContext {
   const std::atomic<bool>* stop = nullptr;  // set by SIGINT
   int cores = 0;                     // 0: all cores of the machine
   std::string code_version = results_version();  // what run keys hold (model version and build)
+  cluster::Transport* cluster = nullptr;  // the MPI job this process is a rank of (nullptr: alone)
 };
 
 // args: the arguments after the program name, e.g. {"sweep", "alpha=0,5", "--db", "x.sqlite"}.

@@ -213,6 +213,18 @@ store::RunRequest run_request(const RunPlan& plan, std::int64_t campaign_id, con
   return r;
 }
 
+store::RunResult run_planned(const RunPlan& planned, const LabRunner& runner, const PlannedRunSite& site,
+                             const lab::ProgressHook& progress) {
+  RunPlan plan = planned;
+  plan.field_dir = site.field_root.empty() ? "" : (std::filesystem::path(site.field_root) / plan.run_key).string();
+  if (!plan.field_dir.empty()) std::filesystem::create_directories(plan.field_dir);
+  lab::RunContext context;
+  context.threads = site.threads;
+  context.cache_dir = site.cache_dir;
+  context.progress = progress;
+  return runs::to_run_result(runner(plan, context), site.threads, site.db_dir);
+}
+
 SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std::vector<RunPlan>& runs,
                       const LabRunner& runner, const SweepOptions& options, const std::string& parameters_source) {
   SweepReport report;
@@ -233,8 +245,11 @@ SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std:
   }
   int cores = options.jobs > 0 ? options.jobs : options.cores;
   if (cores <= 0) cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  report.workers = plan_workers(todo, cores);
+  report.workers = options.coordinator ? WorkerPlan{options.coordinator->slots(), std::max(1, options.threads_per_run)}
+                                       : plan_workers(todo, cores);
   const int threads = report.workers.threads_per_run;
+  const PlannedRunSite where{threads, options.cache_dir, options.field_root,
+                             std::filesystem::path(db.path()).parent_path()};
 
   Reporter reporter(options.progress, runs.size(), report.workers.workers, options.progress_interval_s,
                     options.progress_step);
@@ -244,18 +259,15 @@ SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std:
     store::QueueJob job;
     job.request = run_request(runs[k], campaign_id, parameters_source);
     job.run = [&, k](const store::Claim&) {
-      RunPlan plan = runs[k];
-      plan.field_dir =
-          options.field_root.empty() ? "" : (std::filesystem::path(options.field_root) / plan.run_key).string();
-      if (!plan.field_dir.empty()) std::filesystem::create_directories(plan.field_dir);
-      lab::RunContext context;
-      context.threads = threads;
-      context.cache_dir = options.cache_dir;
-      context.progress = [&, k](const lab::ProgressPoint& p) {
-        if (stopped()) throw store::RunInterrupted("interrupted at x = " + format_number(p.x, 4) + "; the next sweep runs it again");
-        reporter.update(k, p);
+      const auto local = [&] {
+        return run_planned(runs[k], runner, where, [&, k](const lab::ProgressPoint& p) {
+          if (stopped()) throw store::RunInterrupted("interrupted at x = " + format_number(p.x, 4) + "; the next sweep runs it again");
+          reporter.update(k, p);
+        });
       };
-      return runs::to_run_result(runner(plan, context), threads, std::filesystem::path(db.path()).parent_path());
+      if (!options.coordinator) return local();
+      return options.coordinator->run({{"index", k}, {"run_key", runs[k].run_key}}, local,
+                                      [&, k](const cluster::Progress& p) { reporter.update(k, {p.x, p.stress, p.failures}); });
     };
     jobs.push_back(std::move(job));
   }

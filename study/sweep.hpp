@@ -6,11 +6,13 @@
 // synthetic curve and the `study` executable the lab registry's test.
 #include <atomic>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
 
+#include "cluster/coordinator.hpp"
 #include "engine/lab/lab_result.hpp"
 #include "store/results_db.hpp"
 #include "store/run_queue.hpp"
@@ -40,7 +42,25 @@ struct SweepOptions {
   double progress_step = 0.25;              // ... and only once the run has gone this share further
   std::string field_root;      // non-empty: each run writes VTK/PNG fields to field_root/<run_key>
   std::string cache_dir;       // sample cache ("" = none)
+  // A cluster job's rank 0: the runs go to its ranks, one at a time each, with threads_per_run
+  // threads; claims, heartbeats and results stay here. nullptr: workers in this process.
+  cluster::Coordinator* coordinator = nullptr;
+  int threads_per_run = 1;
 };
+
+// Where a planned run keeps its files: threads inside it, the sample cache, the root of the
+// field snapshots (each run below field_root/<run_key>) and the database's folder (artifact
+// paths are stored relative to it).
+struct PlannedRunSite {
+  int threads = 1;
+  std::string cache_dir, field_root;
+  std::filesystem::path db_dir;
+};
+
+// Runs one planned test as the sweep records it, on this process: the same function on rank 0
+// and on the ranks of a cluster job, so their results are the same bit for bit.
+store::RunResult run_planned(const RunPlan& plan, const LabRunner& runner, const PlannedRunSite& site,
+                             const lab::ProgressHook& progress);
 
 // How many runs go at once and how many threads each run gets: with at least as many runs as
 // cores, one single-threaded run per core; with fewer, one worker per run and cores / runs

@@ -12,37 +12,6 @@
 
 namespace dem::fields {
 
-void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write) {
-  static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-  auto discard = [&tmp] {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-  };
-  try {
-    write(tmp);
-  } catch (const std::exception& e) {
-    discard();
-    throw std::runtime_error("fields: cannot write '" + path + "': " + e.what());
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    discard();
-    throw std::runtime_error("fields: cannot write '" + path + "': rename failed: " + ec.message());
-  }
-}
-
-void write_file_atomically(const std::string& path, std::string_view content) {
-  write_atomically(path, [content](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot open '" + tmp + "'");
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) throw std::runtime_error("failed writing '" + tmp + "'");
-  });
-}
-
 namespace {
 
 // Appends numbers as ASCII: shortest round-trip form, ten to a line.

@@ -24,18 +24,11 @@
 #include <string_view>
 #include <vector>
 
+#include "common/atomic_file.hpp"
 #include "engine/core/simulation.hpp"
 #include "engine/fields/particle_stress.hpp"
 
 namespace dem::fields {
-
-// Runs `write(temporary_path)` and renames the temporary file to `path`; on any failure the
-// temporary file is removed and std::runtime_error (naming `path`) is thrown. The temporary
-// file lives next to `path` (same file system), named path + ".tmp.<pid>.<n>".
-void write_atomically(const std::string& path, const std::function<void(const std::string& temporary_path)>& write);
-
-// `content` to `path`, atomically.
-void write_file_atomically(const std::string& path, std::string_view content);
 
 // Time and step stamped into every file.
 struct VtkStamp {
