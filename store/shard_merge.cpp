@@ -159,29 +159,36 @@ fs::path folder_of(const std::string& db) {
 
 }  // namespace
 
-std::vector<ShardMergeReport> merge_shards(ResultsDb& target, const std::vector<std::string>& shards,
+std::vector<ShardMergeReport> merge_shards(const std::string& target_path, const std::vector<std::string>& shards,
                                            double stale_after_s) {
   if (shards.empty()) throw InputError("study merge: give at least one shard database");
   // Everything is checked before anything is written.
   std::vector<ResultsDb> open;
   std::vector<std::vector<CampaignIdentity>> campaigns;
   std::set<fs::path> seen;
-  const fs::path target_file = fs::weakly_canonical(target.path());
+  const fs::path target_file = fs::weakly_canonical(target_path);
   for (const auto& path : shards) {
     if (!fs::is_regular_file(path)) throw InputError("shard '" + path + "': no such database file");
     const fs::path canonical = fs::weakly_canonical(path);
     if (canonical == target_file) throw InputError("shard '" + path + "' is the --into database itself");
     if (!seen.insert(canonical).second) throw InputError("shard '" + path + "' is given twice");
-    ResultsDb shard(path, Mode::read_only);
-    if (shard.schema_version() != target.schema_version())
+    std::optional<ResultsDb> opened;
+    try {
+      opened.emplace(path, Mode::read_only);
+    } catch (const std::exception& e) {
+      throw InputError("shard '" + path + "' is not a results database: " + e.what());
+    }
+    ResultsDb& shard = *opened;
+    if (shard.schema_version() != ResultsDb::kSchemaVersion)
       throw InputError("shard '" + path + "' is at schema version " + std::to_string(shard.schema_version()) +
-                       ", the target at " + std::to_string(target.schema_version()) + ": run `study upgrade --db " +
+                       ", this study at " + std::to_string(ResultsDb::kSchemaVersion) + ": run `study upgrade --db " +
                        path + "` first");
     campaigns.push_back(sweep_campaigns(shard));
     if (const std::string d = difference(campaigns.front(), campaigns.back()); !d.empty())
       throw InputError("shard '" + path + "' is not a shard of the same campaign as '" + shards.front() + "': " + d);
     open.push_back(std::move(shard));
   }
+  ResultsDb target(target_path);  // created only once every shard has passed
   for (const auto& c : campaigns.front()) {
     const QueryResult there = target.query(
         "SELECT code_version FROM campaigns WHERE kind = 'sweep' AND name = ?1 AND spec_hash = ?2", {c.name, c.spec_hash});

@@ -8,7 +8,7 @@
 // it and `study sweep` on the target runs it. Artifact files below a shard's folder are copied to
 // the same place below the target's folder.
 //
-// Every shard is checked before anything is written: the same schema version as the target,
+// Every shard is checked before anything is written: this study's schema version,
 // only sweep campaigns, and the same campaigns (name, spec hash) and code identity (the model
 // version and build, and the revision) in every shard; a campaign the target already holds
 // must have the same code version there. Anything else is refused (dem::InputError) naming the
@@ -30,7 +30,8 @@ struct ShardMergeReport {
   std::int64_t busy = 0;        // held by a live worker in the target: left to it
 };
 
-std::vector<ShardMergeReport> merge_shards(ResultsDb& target, const std::vector<std::string>& shards,
+// target_path: opened (created if missing, migrated if older) only after every shard passed.
+std::vector<ShardMergeReport> merge_shards(const std::string& target_path, const std::vector<std::string>& shards,
                                            double stale_after_s);
 
 }  // namespace dem::store

@@ -370,9 +370,8 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
       return 0;
     }
     if (*merge) {
-      store::ResultsDb target(into);
       std::int64_t added = 0, already = 0, incomplete = 0, busy = 0;
-      for (const auto& r : store::merge_shards(target, shard_dbs, stale_after)) {
+      for (const auto& r : store::merge_shards(into, shard_dbs, stale_after)) {
         out << r.shard << ": " << r.added << " runs added, " << r.already << " already complete, " << r.incomplete
             << " not complete in the shard" << (r.busy ? ", " + std::to_string(r.busy) + " busy in the target" : "") << "\n";
         added += r.added;

@@ -10,7 +10,8 @@ BUILD_DIR="$ROOT/build"
 # Build and runtime dependencies, all from Debian's archive.
 DEM_PACKAGES=(build-essential cmake ninja-build pkg-config
   libeigen3-dev libnlopt-cxx-dev libsqlite3-dev sqlite3 nlohmann-json3-dev
-  catch2 libcli11-dev libcairo2-dev libfmt-dev)
+  catch2 libcli11-dev libcairo2-dev libfmt-dev
+  libopenmpi-dev openmpi-bin)
 
 ensure_packages() {
   local missing=()

@@ -82,5 +82,6 @@ TEST_CASE("every case of the bad-input corpus exits 2, names the field and leave
     CHECK(r.code == 2);
     for (const auto& m : c.at("message")) CHECK_THAT(r.text, Catch::Matchers::Contains(m.get<std::string>()));
     CHECK(slurp(dir.file("dem.sqlite")) == db_bytes);
+    if (c.contains("creates_nothing")) CHECK_FALSE(fs::exists(dir.path() / c["creates_nothing"].get<std::string>()));
   }
 }
