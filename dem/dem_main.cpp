@@ -15,6 +15,7 @@
 #include "engine/fields/vtk_writer.hpp"
 #include "engine/lab/inputs_reference.hpp"
 #include "dem/converge_command.hpp"
+#include "common/cli_checks.hpp"
 #include "common/cli_subcommand.hpp"
 #include "common/code_identity.hpp"
 #include "common/errors.hpp"
@@ -31,7 +32,7 @@ int main(int argc, char** argv) {
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool bonded = false, json = false;
   bench->add_option("--scene", scene, "particle file with a periodic box header")->check(CLI::ExistingFile);
-  bench->add_option("--steps", steps, "timed steps")->check(CLI::PositiveNumber);
+  bench->add_option("--steps", steps, "timed steps")->check(dem::positive_number());
   bench->add_option("--warmup", warmup, "untimed steps before timing")->check(CLI::NonNegativeNumber);
   bench->add_option("--threads", threads, "threads of the simulation (default: all cores)")->check(CLI::Range(1, 1024));
   bench->add_flag("--bonded", bonded, "scene B: a paper bond at every initial contact");

@@ -16,6 +16,8 @@
 #include <cerrno>
 #include <csignal>
 
+#include "common/errors.hpp"
+#include "common/format.hpp"
 #include "store/schema.hpp"
 #include "store/sqlite_handle.hpp"
 
@@ -90,7 +92,7 @@ constexpr const char* kQueryRule =
     "such as table_info)";
 
 [[noreturn]] void refuse_query(const std::string& why, const std::string& sql) {
-  throw std::runtime_error("query refused: " + why + "; " + kQueryRule + "; statement: " + sql);
+  throw InputError("query refused: " + why + "; " + kQueryRule + "; statement: " + sql);
 }
 
 // True when the text holds nothing but whitespace, comments and semicolons.
@@ -786,7 +788,17 @@ std::vector<ResultsDb::Evaluation> ResultsDb::evaluations(std::int64_t campaign_
 
 // ---- users' SQL ----------------------------------------------------------------------------------------
 
-QueryResult ResultsDb::query(const std::string& sql, const std::vector<nlohmann::json>& params) const {
+namespace {
+
+// Stops a statement once its deadline has passed (SQLite then reports SQLITE_INTERRUPT).
+int past_deadline(void* deadline) {
+  return std::chrono::steady_clock::now() > *static_cast<std::chrono::steady_clock::time_point*>(deadline) ? 1 : 0;
+}
+
+}  // namespace
+
+QueryResult ResultsDb::query(const std::string& sql, const std::vector<nlohmann::json>& params,
+                             const QueryLimits& limits) const {
   Impl& i = impl();
   std::lock_guard lock(i.mutex);
   Connection& c = i.query_connection();
@@ -818,11 +830,28 @@ QueryResult ResultsDb::query(const std::string& sql, const std::vector<nlohmann:
   QueryResult result;
   const int n = st.column_count();
   for (int k = 0; k < n; ++k) result.columns.push_back(st.column_name(k));
-  while (st.step()) {
-    std::vector<nlohmann::json> row;
-    row.reserve(static_cast<std::size_t>(n));
-    for (int k = 0; k < n; ++k) row.push_back(cell(st, k));
-    result.rows.push_back(std::move(row));
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                        std::chrono::duration<double>(limits.max_seconds));
+  if (limits.max_seconds > 0) sqlite3_progress_handler(c.raw(), 10000, past_deadline, &deadline);
+  struct Unset {
+    sqlite3* db;
+    ~Unset() { sqlite3_progress_handler(db, 0, nullptr, nullptr); }
+  } unset{c.raw()};
+  try {
+    while (st.step()) {
+      if (limits.max_rows > 0 && result.rows.size() == limits.max_rows)
+        throw InputError("query stopped: it returns more than " + std::to_string(limits.max_rows) +
+                         " rows (--max-rows); add a LIMIT or raise the bound; statement: " + sql);
+      std::vector<nlohmann::json> row;
+      row.reserve(static_cast<std::size_t>(n));
+      for (int k = 0; k < n; ++k) row.push_back(cell(st, k));
+      result.rows.push_back(std::move(row));
+    }
+  } catch (const sqlite::Error& e) {
+    if (e.primary_code() == SQLITE_INTERRUPT)
+      throw InputError("query stopped: it ran longer than " + format_number(limits.max_seconds) +
+                       " s (--max-seconds); narrow it or raise the bound; statement: " + sql);
+    throw;
   }
   return result;
 }

@@ -29,6 +29,12 @@ namespace dem::store {
 
 enum class Mode { read_write, read_only };
 
+// Bounds on a user's query (`study query`); zero: no bound.
+struct QueryLimits {
+  std::size_t max_rows = 0;
+  double max_seconds = 0;
+};
+
 // What identifies a run. run_key: hash of scene, parameters, seed and code version (the same
 // key in two campaigns is one run, owned by the campaign that first enqueued or claimed it).
 struct RunRequest {
@@ -178,7 +184,10 @@ class ResultsDb {
   // with a clear message. params bind to ?1, ?2, ... (number, string, bool or null).
   // Read-only pragmas such as table_info(runs) and integrity_check are allowed; pragmas that SQLite
   // does not mark read-only (journal_mode, even as a query) and pragma_* table functions are not.
-  QueryResult query(const std::string& sql, const std::vector<nlohmann::json>& params = {}) const;
+  // limits: a statement returning more rows, or running longer, stops with dem::InputError
+  // saying which limit and how to change it (a recursive CTE must not grow until memory is gone).
+  QueryResult query(const std::string& sql, const std::vector<nlohmann::json>& params = {},
+                    const QueryLimits& limits = {}) const;
 
  private:
   struct Impl;

@@ -1,8 +1,12 @@
 #include "store/schema.hpp"
 
 #include <charconv>
+#include <set>
+#include <vector>
 #include <stdexcept>
 #include <string>
+
+#include "common/errors.hpp"
 
 namespace dem::store {
 
@@ -351,14 +355,62 @@ int stored_version(const sqlite::Connection& c) {
 }
 
 [[noreturn]] void refuse_newer(const sqlite::Connection& c, int version) {
-  throw std::runtime_error("results database " + c.path() + " has schema version " + std::to_string(version) +
+  throw InputError("results database " + c.path() + " has schema version " + std::to_string(version) +
                            ", newer than schema version " + std::to_string(kCurrentSchemaVersion) +
                            " supported by this build; use a newer build of the code");
 }
 
 [[noreturn]] void refuse_foreign(const sqlite::Connection& c) {
-  throw std::runtime_error("file " + c.path() +
-                           " is an SQLite database but not a results database (no schema_info table)");
+  throw InputError("file " + c.path() + " is an SQLite database but not a results database (no schema_info table)");
+}
+
+// The tables a DDL text creates, in the order it creates them.
+std::vector<std::string> tables_created(std::string_view ddl) {
+  std::vector<std::string> out;
+  const std::string_view key = "CREATE TABLE ";
+  for (auto at = ddl.find(key); at != std::string_view::npos; at = ddl.find(key, at + key.size())) {
+    const auto begin = at + key.size();
+    const auto end = ddl.find_first_of(" (", begin);
+    out.emplace_back(ddl.substr(begin, end - begin));
+  }
+  return out;
+}
+
+// The tables of a results database at each schema version, from the DDL that makes them.
+std::set<std::string> expected_tables(int version) {
+  std::set<std::string> t;
+  for (auto& name : tables_created(kSchemaV1)) t.insert(std::move(name));
+  if (version >= 2)
+    for (auto& name : tables_created(kAddedV2)) t.insert(std::move(name));
+  return t;
+}
+
+std::set<std::string> tables_of(const sqlite::Connection& c) {
+  std::set<std::string> t;
+  sqlite::Statement st = c.prepare("SELECT name FROM sqlite_schema WHERE type = 'table' AND name NOT LIKE 'sqlite_%'");
+  while (st.step()) t.insert(st.column_text(0));
+  return t;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+// A file with a schema_info table is ours only if it has exactly the tables of its version;
+// checked before anything is written to it (not even the journal mode).
+void require_own_tables(const sqlite::Connection& c, int version) {
+  const std::set<std::string> have = tables_of(c), want = expected_tables(version);
+  std::vector<std::string> extra, missing;
+  for (const auto& t : have)
+    if (!want.count(t)) extra.push_back(t);
+  for (const auto& t : want)
+    if (!have.count(t)) missing.push_back(t);
+  if (extra.empty() && missing.empty()) return;
+  throw InputError("file " + c.path() + " has a schema_info table but is not a results database of schema version " +
+                   std::to_string(version) + (extra.empty() ? "" : "; tables not of this schema: " + joined(extra)) +
+                   (missing.empty() ? "" : "; missing tables: " + joined(missing)) + ". Nothing was changed in it");
 }
 
 }  // namespace
@@ -366,7 +418,13 @@ int stored_version(const sqlite::Connection& c) {
 std::string_view schema_v1_sql() { return kSchemaV1; }
 
 void require_results_database_or_empty(const sqlite::Connection& connection) {
-  if (!table_exists(connection, "schema_info") && count_tables(connection) > 0) refuse_foreign(connection);
+  if (!table_exists(connection, "schema_info")) {
+    if (count_tables(connection) > 0) refuse_foreign(connection);
+    return;
+  }
+  const int version = stored_version(connection);
+  if (version > kCurrentSchemaVersion) refuse_newer(connection, version);
+  require_own_tables(connection, version);
 }
 
 int ensure_schema(sqlite::Connection& connection) {
@@ -411,6 +469,7 @@ int check_schema(const sqlite::Connection& connection) {
   }
   const int version = stored_version(connection);
   if (version > kCurrentSchemaVersion) refuse_newer(connection, version);
+  require_own_tables(connection, version);
   if (version < kCurrentSchemaVersion)
     throw std::runtime_error("results database " + connection.path() + " has schema version " +
                              std::to_string(version) + " and needs migrating to schema version " +

@@ -1,5 +1,6 @@
 #include "store/shard_merge.hpp"
 
+#include <chrono>
 #include <limits>
 #include <map>
 #include <optional>
@@ -202,6 +203,7 @@ std::vector<ShardMergeReport> merge_shards(const std::string& target_path, const
     const ResultsDb& shard = open[s];
     ShardMergeReport report;
     report.shard = shards[s];
+    const auto t0 = std::chrono::steady_clock::now();
     for (const auto& c : campaigns[s]) {
       const std::int64_t id =
           target.ensure_campaign("sweep", c.name, nlohmann::json::parse(c.spec_json), c.code_version, c.code);
@@ -235,6 +237,7 @@ std::vector<ShardMergeReport> merge_shards(const std::string& target_path, const
         }
       }
     }
+    report.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     reports.push_back(report);
   }
   return reports;

@@ -28,6 +28,7 @@ struct ShardMergeReport {
   std::int64_t already = 0;     // complete in the target before
   std::int64_t incomplete = 0;  // not complete in the shard: queued in the target if new
   std::int64_t busy = 0;        // held by a live worker in the target: left to it
+  double wall_s = 0;            // reading the shard and recording its runs
 };
 
 // target_path: opened (created if missing, migrated if older) only after every shard passed.

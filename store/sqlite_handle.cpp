@@ -1,5 +1,8 @@
 #include "store/sqlite_handle.hpp"
 
+#include <cstdio>
+#include <filesystem>
+
 #include <sqlite3.h>
 
 #include <stdexcept>
@@ -168,10 +171,37 @@ bool Statement::read_only() const { return sqlite3_stmt_readonly(stmt_) != 0; }
 // ---------------------------------------------------------------------------------------------
 // Connection
 
+namespace {
+
+// A file: URI for path (RFC 3986 escapes for the characters a URI path cannot hold).
+std::string file_uri(const std::string& path, const char* query) {
+  std::string uri = "file:";
+  for (const unsigned char ch : path) {
+    if (ch == '%' || ch == '?' || ch == '#' || ch < 0x20 || ch >= 0x7f) {
+      char hex[4];
+      std::snprintf(hex, sizeof hex, "%%%02X", ch);
+      uri += hex;
+    } else {
+      uri += static_cast<char>(ch);
+    }
+  }
+  return uri + "?" + query;
+}
+
+}  // namespace
+
 Connection::Connection(const std::string& path, OpenMode mode) : path_(path), mode_(mode) {
-  const int flags = (mode == OpenMode::read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) |
-                    SQLITE_OPEN_NOMUTEX;  // the owner serialises access
-  const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
+  int flags = (mode == OpenMode::read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) |
+              SQLITE_OPEN_NOMUTEX;  // the owner serialises access
+  // Read-only, with no write-ahead log beside it (nobody has the database open for writing): read
+  // it as immutable, so that reading creates no -wal or -shm file and works in a read-only folder.
+  // With a log present a writer may be at work: a plain read-only open, which reads the log.
+  std::string name = path;
+  if (mode == OpenMode::read_only && !std::filesystem::exists(path + "-wal")) {
+    name = file_uri(path, "immutable=1");
+    flags |= SQLITE_OPEN_URI;
+  }
+  const int rc = sqlite3_open_v2(name.c_str(), &db_, flags, nullptr);
   if (rc != SQLITE_OK) {
     const std::string msg = error_message(db_, rc, "opening the database", {}, path_);
     sqlite3_close_v2(db_);

@@ -1,6 +1,7 @@
 #include "study/campaign.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -18,6 +19,7 @@ namespace dem::study {
 namespace {
 
 constexpr double kMaxSeed = 9007199254740992.0;  // 2^53: exact in JSON and double
+constexpr std::size_t kMaxPlanRuns = 100000;  // plans are built whole; a bigger one is almost surely a typo
 
 [[noreturn]] void input_error(const std::string& where, const std::string& what) {
   throw InputError(with_context(where, what));
@@ -48,6 +50,15 @@ std::string trim(const std::string& s) {
 void check_seed(double s, const std::string& where) {
   if (!(std::isfinite(s) && s >= 0 && s <= kMaxSeed && std::floor(s) == s))
     throw_out_of_range(where, "seed", s, "an integer 0 <= seed <= 2^53");
+}
+
+// A seed as written: digits only, at most 2^53 (so that it survives a JSON number exactly).
+double parse_seed(const std::string& text, const std::string& where) {
+  std::uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || v > static_cast<std::uint64_t>(kMaxSeed))
+    throw_out_of_range(where, "seed", text, "an integer 0 <= seed <= 2^53 (9007199254740992)");
+  return static_cast<double>(v);
 }
 
 void check_alpha_percent(double a, const std::string& where) {
@@ -190,6 +201,8 @@ Campaign parse_campaign(const nlohmann::json& j, const std::string& source) {
     c.seeds.clear();
     for (const auto& v : s) {
       const double d = json_number(v, ctx + ": seeds[]");
+      if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(kMaxSeed))
+        throw_out_of_range(ctx + ": seeds", "seed", v.dump(), "an integer 0 <= seed <= 2^53 (9007199254740992)");
       check_seed(d, ctx + ": seeds");
       c.seeds.push_back(static_cast<std::int64_t>(d));
     }
@@ -293,8 +306,7 @@ Dimension parse_dimension(const std::string& text) {
     const std::string t = trim(part);
     nlohmann::json v;
     if (d.name == "alpha" || d.name == "seed") {
-      const double x = schema::parse_number(t, where);
-      if (d.name == "seed") check_seed(x, where);
+      const double x = d.name == "seed" ? parse_seed(t, where) : schema::parse_number(t, where);
       if (d.name == "alpha") check_alpha_percent(x, where);
       v = x;
     } else {
@@ -400,7 +412,14 @@ SweepPlan build_plan(const Campaign& campaign, const SweepRequest& request, cons
                         {"parameters", lab::to_json(params.micro)}, {"spec", scene["spec"]}, {"lab", scene["lab"]}};
 
   std::size_t total = 1;
-  for (const auto& d : dims) total *= d.values.size();
+  std::string shape;
+  for (const auto& d : dims) {
+    shape += (shape.empty() ? "" : " x ") + std::to_string(d.values.size()) + " " + d.name;
+    total = d.values.size() > kMaxPlanRuns ? kMaxPlanRuns + 1 : std::min(total * d.values.size(), kMaxPlanRuns + 1);
+  }
+  if (total > kMaxPlanRuns)
+    throw InputError("the sweep has more than " + std::to_string(kMaxPlanRuns) + " runs (" + shape +
+                     "): sweep fewer values per run of the command");
   std::set<std::string> keys;
   std::vector<std::size_t> idx(dims.size(), 0);
   for (std::size_t n = 0; n < total; ++n) {

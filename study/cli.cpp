@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/cli_checks.hpp"
 #include "common/cli_subcommand.hpp"
 #include "common/code_identity.hpp"
 #include "common/errors.hpp"
@@ -244,8 +245,8 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   sweep->add_option("dimensions", sw.dims, "name=v1,v2,... e.g. alpha=0,5,10,20 seed=1,2,3 normal_stress=0.1e6,0.3e6");
   sweep->add_option("--campaign", sw.campaign, "campaign file")->capture_default_str();
   sweep->add_option("--db", sw.db, "results database")->capture_default_str();
-  sweep->add_option("--jobs", sw.jobs, "cores to use (default: all): runs in parallel, threads inside runs if fewer runs")
-      ->check(CLI::PositiveNumber);
+  sweep->add_option("--jobs", sw.jobs, "cores to use (default: all): runs in parallel, threads inside runs if fewer runs; under mpirun: the threads of each run (default: the node's cores shared among its ranks)")
+      ->check(positive_number());
   sweep->add_option("--scale", sw.scale, "scale of the campaign (quick, paper; default: the campaign's)");
   sweep->add_option("--parameters", sw.parameters,
                     "micro-parameters JSON file (overrides the campaign's), or table1 for the paper's Table 1");
@@ -256,10 +257,10 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   sweep->add_flag("--dry-run", sw.dry_run, "print the plan (run keys) and stop; nothing is written");
   sweep->add_option("--stale-after", sw.stale_after, "seconds without heartbeat after which a running run is taken over")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   sweep->add_option("--heartbeat", sw.heartbeat, "heartbeat period of running runs (s)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   sweep->add_option("--converged", sw.converged,
                     "directory of chosen-<test>.json (`dem converge choose TEST`) whose loading rate, time step and "
                     "damping apply where the campaign sets none (default: converged/ beside the campaign file; "
@@ -289,7 +290,8 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   add_db(list);
   add_format(list);
   list->add_option("--stale-after", stale_after, "seconds without heartbeat that make a running run stale")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive_number());
 
   std::vector<std::string> shard_dbs;
   std::string into = kDefaultDbPath;
@@ -297,7 +299,8 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   merge->add_option("shards", shard_dbs, "shard databases")->required();
   merge->add_option("--into", into, "results database to merge into")->capture_default_str();
   merge->add_option("--stale-after", stale_after, "seconds without heartbeat after which a running run is taken over")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive_number());
 
   std::int64_t run_id = 0;
   auto* show = app.add_subcommand("show", "one run: parameters, outcomes, series, events, artifacts");
@@ -317,6 +320,13 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   auto* query = app.add_subcommand("query", "a read-only SQL statement");
   query->add_option("sql", sql, "one read-only statement (SELECT, WITH, read-only PRAGMA)")->required();
   query->add_option("--arg", query_args, "value bound to ?1, ?2, ... (number, null or text)");
+  store::QueryLimits limits{1'000'000, 60};
+  query->add_option("--max-rows", limits.max_rows, "stop with an error past this many rows")
+      ->capture_default_str()
+      ->check(positive_number());
+  query->add_option("--max-seconds", limits.max_seconds, "stop with an error after this many seconds")
+      ->capture_default_str()
+      ->check(positive_number());
   add_db(query);
   add_format(query);
 
@@ -373,7 +383,8 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
       std::int64_t added = 0, already = 0, incomplete = 0, busy = 0;
       for (const auto& r : store::merge_shards(into, shard_dbs, stale_after)) {
         out << r.shard << ": " << r.added << " runs added, " << r.already << " already complete, " << r.incomplete
-            << " not complete in the shard" << (r.busy ? ", " + std::to_string(r.busy) + " busy in the target" : "") << "\n";
+            << " not complete in the shard" << (r.busy ? ", " + std::to_string(r.busy) + " busy in the target" : "") << " ("
+            << format_number(r.wall_s, 3) << " s)\n";
         added += r.added;
         already += r.already;
         incomplete += r.incomplete;
@@ -400,7 +411,7 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
     if (*query) {
       std::vector<nlohmann::json> params;
       for (const auto& a : query_args) params.push_back(query_argument(a));
-      out << user_query(db, sql, format, params);
+      out << user_query(db, sql, format, params, limits);
     }
     if (*exp) {
       if (!events && series_name.empty()) throw InputError("study export needs --series NAME or --events");

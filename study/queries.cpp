@@ -241,8 +241,8 @@ std::string summary(const store::ResultsDb& db, const std::optional<std::string>
 }
 
 std::string user_query(const store::ResultsDb& db, const std::string& sql, Format format,
-                       const std::vector<nlohmann::json>& params) {
-  return format_result(db.query(sql, params), format);
+                       const std::vector<nlohmann::json>& params, const store::QueryLimits& limits) {
+  return format_result(db.query(sql, params, limits), format);
 }
 
 std::string export_series(const store::ResultsDb& db, std::int64_t run_id, const std::string& name, Format format) {

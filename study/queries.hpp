@@ -35,7 +35,7 @@ std::string summary(const store::ResultsDb& db, const std::optional<std::string>
 
 // A user's read-only statement (ResultsDb::query refuses anything else).
 std::string user_query(const store::ResultsDb& db, const std::string& sql, Format format,
-                       const std::vector<nlohmann::json>& params = {});
+                       const std::vector<nlohmann::json>& params = {}, const store::QueryLimits& limits = {});
 
 // A series of a run against the shear displacement: columns shear_displacement, <name>.
 std::string export_series(const store::ResultsDb& db, std::int64_t run_id, const std::string& name, Format format);

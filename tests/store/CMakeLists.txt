@@ -7,4 +7,5 @@ dem_add_test_suite(store_unit_tests LABEL unit
     query_test.cpp
     access_test.cpp
     format_test.cpp
+    foreign_and_read_only_test.cpp
   LIBS dem_store)

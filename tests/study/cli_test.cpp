@@ -127,7 +127,7 @@ TEST_CASE("query commands read only: a missing database is not created, writing 
                                 "SELECT 1; DELETE FROM runs", "PRAGMA journal_mode = DELETE"}) {
     INFO(sql);
     const auto r = cli({"query", sql, "--db", db});
-    CHECK(r.code == 1);
+    CHECK(r.code == 2);  // bad input: refused before anything runs
     CHECK_THAT(r.err, Contains("query refused"));
   }
   const auto r = cli({"query", "SELECT state, COUNT(*) AS n FROM runs WHERE alpha = ?1 GROUP BY state", "--arg", "0",
