@@ -18,10 +18,12 @@
 #include <nlohmann/json.hpp>
 
 #include "store/results_db.hpp"
+#include "support/recorded_numbers.hpp"
 #include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using dem::testing::TempDir;
+using dem::testing::recorded_numbers;
 
 namespace {
 
@@ -58,29 +60,6 @@ const std::string kMpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CON
 
 std::vector<std::string> sweep_args(const std::string& db) {
   return {"sweep", "--campaign", kCampaign, "--parameters", "table1", "--converged", "none", "--quiet", "--db", db};
-}
-
-// Every number a run records (outcomes but its wall time, series, events, the run's own
-// columns), by run key, at 17 significant digits: what "the same results" means here.
-std::vector<std::string> recorded_numbers(const fs::path& db) {
-  const dem::store::ResultsDb d(db.string(), dem::store::Mode::read_only);
-  const auto rows = d.query(
-      "SELECT r.run_key, 'o', o.name, printf('%!.17g', o.value) FROM runs r JOIN outcomes o USING (run_id) "
-      "  WHERE r.state = 'complete' AND o.name <> 'wall_s' "
-      "UNION ALL SELECT r.run_key, 's', s.name || ':' || s.idx, printf('%!.17g %!.17g', s.x, s.y) "
-      "  FROM runs r JOIN series s USING (run_id) WHERE r.state = 'complete' "
-      "UNION ALL SELECT r.run_key, 'e', e.idx, printf('%d %!.17g %!.17g %!.17g %!.17g %d %d %s %!.17g %!.17g %!.17g %!.17g', "
-      "  e.step, e.time, e.displacement, e.x, e.y, e.particle_i, e.particle_j, e.type, e.f, e.fn, e.fs, e.m) "
-      "  FROM runs r JOIN events e USING (run_id) WHERE r.state = 'complete' "
-      "UNION ALL SELECT r.run_key, 'r', r.scene, r.params_json || ' ' || r.particles || ' ' || r.steps || ' ' || "
-      "  coalesce(r.group_key, '') FROM runs r WHERE r.state = 'complete' "
-      "UNION ALL SELECT e.eval_key, 'v', e.idx, printf('%s %!.17g', e.state, e.objective) FROM evaluations e "
-      "UNION ALL SELECT v.eval_key, 'm', m.name, printf('%!.17g %!.17g %!.17g', m.mean, m.scatter, m.rel_error) "
-      "  FROM evaluations v JOIN evaluation_metrics m USING (evaluation_id) "
-      "ORDER BY 1, 2, 3");
-  std::vector<std::string> out;
-  for (const auto& r : rows.rows) out.push_back(r[0].get<std::string>() + " " + r[1].get<std::string>() + " " + r[2].dump() + " " + r[3].dump());
-  return out;
 }
 
 std::int64_t complete_runs(const fs::path& db) {
