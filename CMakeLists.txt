@@ -5,6 +5,7 @@ project(echelon_dem VERSION 0.2.0 LANGUAGES CXX)
 # Users build where they run: tune for the host CPU unless a portable package is wanted.
 option(PORTABLE "Build for x86-64-v2 instead of the host CPU" OFF)
 option(DEM_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(DEM_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -32,6 +33,7 @@ add_subdirectory(converge)
 add_subdirectory(calibrate)
 add_subdirectory(study)
 add_subdirectory(dem)
+add_subdirectory(fuzz)
 
 if(DEM_BUILD_TESTS)
   enable_testing()
