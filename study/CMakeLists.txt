@@ -6,6 +6,7 @@ find_package(Threads REQUIRED)
 add_library(dem_study STATIC
   campaign.cpp
   sweep.cpp
+  progress_view.cpp
   queries.cpp
   plots.cpp
   cli.cpp

@@ -68,6 +68,7 @@ struct SweepArgs {
   std::vector<std::string> dims;
   std::string campaign = default_campaign_file(), db = kDefaultDbPath, scale, parameters, cache_dir;
   std::string converged;  // "": converged/ beside the campaign file; "none": lab defaults
+  std::string progress;   // "": the context's default (live on a terminal, plain otherwise)
   int jobs = 0;
   bool fields = false, json = false, dry_run = false, accept_unmet = false, quiet = false;
   double stale_after = store::QueuePolicy{}.stale_after_s, heartbeat = store::QueuePolicy{}.heartbeat_s;
@@ -92,6 +93,8 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
   const SweepPlan plan = build_plan(campaign, request, ctx.code_version);
   if (!plan.notice.empty()) err << "study: notice: " << plan.notice << "\n";
   for (const auto& line : plan.settings_notes) err << "study: lab " << line << "\n";
+  const ProgressMode progress =
+      a.quiet ? ProgressMode::none : a.progress.empty() ? ctx.progress : parse_progress_mode(a.progress, "--progress");
   if (a.stale_after <= a.heartbeat)
     throw InputError("--stale-after (" + std::to_string(a.stale_after) + " s) must be longer than --heartbeat (" +
                      std::to_string(a.heartbeat) + " s)");
@@ -128,7 +131,9 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
   options.policy.stale_after_s = a.stale_after;
   options.policy.heartbeat_s = a.heartbeat;
   options.stop = ctx.stop;
-  options.progress = a.quiet ? nullptr : &err;
+  options.progress = progress == ProgressMode::none ? nullptr : &err;
+  options.progress_mode = progress;
+  options.progress_columns = ctx.columns;
   options.cache_dir = a.cache_dir == "none" ? ""
                       : a.cache_dir.empty() ? (db_dir(a.db) / "cache" / "samples").string()
                                             : a.cache_dir;
@@ -184,7 +189,11 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   sweep->add_option("--parameters", sw.parameters,
                     "micro-parameters JSON file (overrides the campaign's), or table1 for the paper's Table 1");
   sweep->add_flag("--accept-unmet", sw.accept_unmet, "run on a calibrated.json whose targets were not met");
-  sweep->add_flag("--quiet", sw.quiet, "no progress lines (notices, errors and the final report stay)");
+  auto* quiet = sweep->add_flag("--quiet", sw.quiet, "no progress lines (notices, errors and the final report stay): --progress none");
+  sweep->add_option("--progress", sw.progress,
+                    "live (a status line per worker, rewritten in place), plain (a line per run and per quarter of "
+                    "it) or none; default: live on a terminal, plain otherwise")
+      ->excludes(quiet);
   sweep->add_flag("--fields", sw.fields, "write the engine's VTK/PNG field snapshots (Figs 6-9) next to the database");
   sweep->add_flag("--json", sw.json, "print the sweep report as JSON on stdout");
   sweep->add_flag("--dry-run", sw.dry_run, "print the plan (run keys) and stop; nothing is written");

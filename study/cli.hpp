@@ -19,6 +19,8 @@ struct CliContext {
   std::ostream* err = nullptr;       // stderr: progress, notices, errors
   const std::atomic<bool>* stop = nullptr;  // set by SIGINT
   int cores = 0;                     // 0: all cores of the machine
+  ProgressMode progress = ProgressMode::plain;  // sweep progress without --progress (main: live on a terminal)
+  int columns = 100;                 // the terminal's width, for live progress lines
   std::string code_version = results_version();  // what run keys hold (model version and build)
 };
 

@@ -2,6 +2,10 @@
 // test by default) and queries their results (docs/study.md). SIGINT, SIGTERM and SIGHUP stop
 // claiming new runs and stop the running ones at their next progress point, recording them as
 // interrupted (exit 130, 143, 129); a second signal exits at once.
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -17,6 +21,9 @@ int main(int argc, char** argv) {
   context.out = &std::cout;
   context.err = &std::cerr;
   context.stop = &dem::stop_requested();
+  const bool terminal = ::isatty(STDERR_FILENO) == 1;
+  context.progress = dem::study::default_progress_mode(terminal, std::getenv("TERM"));
+  if (winsize w{}; terminal && ::ioctl(STDERR_FILENO, TIOCGWINSZ, &w) == 0 && w.ws_col > 0) context.columns = w.ws_col;
   const int rc = dem::study::run_cli(std::vector<std::string>(argv + 1, argv + argc), context);
   return rc == 130 && dem::stop_signal() ? dem::stop_exit_code() : rc;
 }

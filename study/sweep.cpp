@@ -26,126 +26,57 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-std::string duration_text(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  const auto total = static_cast<long long>(std::llround(s));
-  char buf[64];
-  if (total >= 3600)
-    std::snprintf(buf, sizeof buf, "%lldh%02lldm", total / 3600, (total / 60) % 60);
-  else if (total >= 60)
-    std::snprintf(buf, sizeof buf, "%lldm%02llds", total / 60, total % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%llds", total);
-  return buf;
-}
-
-
-// Progress lines on stderr, shared by the workers.
+// Progress on stderr, shared by the workers: the clock, the lock and the stream around the
+// pure rendering of study/progress_view.hpp.
 class Reporter {
  public:
-  Reporter(std::ostream* out, std::size_t total, int workers, double interval_s, double step)
-      : out_(out), total_(total), workers_(std::max(1, workers)), interval_s_(interval_s), step_(step),
-        not_started_(total) {}
+  Reporter(std::ostream* out, const ProgressSettings& settings)
+      : out_(settings.mode == ProgressMode::none ? nullptr : out), view_(settings), t0_(Clock::now()) {}
 
   void start(std::size_t index, const RunPlan& plan, std::int64_t run_id, int attempt, int threads) {
+    const double max_x =
+        plan.setup.lab.max_strain * (plan.setup.spec.contains("width") ? plan.setup.spec.at("width").get<double>() : 1.0);
+    const std::string detail = "run " + std::to_string(run_id) + ", attempt " + std::to_string(attempt) + ", " +
+                               std::to_string(threads) + (threads == 1 ? " thread" : " threads");
     std::lock_guard lock(mutex_);
-    --not_started_;
-    Slot& s = slots_[index];
-    s.label = plan.label();
-    s.t0 = Clock::now();
-    s.last_print = s.t0;
-    s.max_displacement = plan.setup.lab.max_strain * (plan.setup.spec.contains("width") ? plan.setup.spec.at("width").get<double>() : 1.0);
-    line(index, "start " + s.label + " (run " + std::to_string(run_id) + ", attempt " + std::to_string(attempt) +
-                    ", " + std::to_string(threads) + (threads == 1 ? " thread)" : " threads)"));
+    write(view_.started(index, plan.label(), detail, max_x, now()));
   }
 
   void skip(std::size_t index, const RunPlan& plan, const std::string& why) {
     std::lock_guard lock(mutex_);
-    --not_started_;
-    ++done_;
-    line(index, why + " " + plan.label());
+    write(view_.skipped(index, why + " " + plan.label(), now()));
   }
 
   void update(std::size_t index, const lab::ProgressPoint& p) {
     std::lock_guard lock(mutex_);
-    auto it = slots_.find(index);
-    if (it == slots_.end()) return;
-    Slot& s = it->second;
-    s.fraction = s.max_displacement > 0 ? std::clamp(p.x / s.max_displacement, 0.0, 1.0) : 0.0;
-    // A line per `step_` of the run's way to its strain limit, at most one per interval: a
-    // paper-scale campaign logs a few lines per run, not one every few seconds.
-    if (seconds_since(s.last_print) < interval_s_ || s.fraction < s.printed_fraction + step_) return;
-    s.last_print = Clock::now();
-    s.printed_fraction = s.fraction;
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "%s x=%.4g stress=%.4g MPa failures=%lld | %zu/%zu done, ETA %s", s.label.c_str(),
-                  p.x, p.stress * 1e-6, static_cast<long long>(p.failures), done_,
-                  total_, eta_text().c_str());
-    line(index, buf);
+    write(view_.progressed(index, p.x, p.stress, p.failures, now()));
   }
 
   void finish(std::size_t index, const std::string& what, double wall_s, bool count_time) {
     std::lock_guard lock(mutex_);
-    ++done_;
-    if (count_time) walls_.push_back(wall_s);
-    slots_.erase(index);
-    line(index, what + " in " + duration_text(wall_s) + " | " + std::to_string(done_) + "/" + std::to_string(total_) +
-                    " done, ETA " + eta_text());
+    write(view_.finished(index, what, wall_s, count_time, now()));
   }
 
   void note(const std::string& text) {
     std::lock_guard lock(mutex_);
-    if (out_) *out_ << "study: " << text << "\n" << std::flush;
+    write(view_.note(text, now()));
+  }
+
+  void close() {
+    std::lock_guard lock(mutex_);
+    write(view_.closed(now()));
   }
 
  private:
-  struct Slot {
-    std::string label;
-    Clock::time_point t0, last_print;
-    double max_displacement = 0, fraction = 0, printed_fraction = 0;
-  };
-
-  // Until a run has finished, runs are assumed to go to their strain limit; most stop earlier
-  // (the residual or the post-peak stop), so the estimate is then an upper bound and says so.
-  std::string eta_text() const { return (walls_.empty() ? "at most " : "") + duration_text(eta()); }
-
-  // Remaining work (runs not started plus the unfinished share of running ones) times the
-  // mean run time, spread over the workers.
-  double eta() const {
-    double mean = std::numeric_limits<double>::quiet_NaN();
-    if (!walls_.empty()) {
-      double sum = 0;
-      for (double w : walls_) sum += w;
-      mean = sum / static_cast<double>(walls_.size());
-    } else {
-      double sum = 0;
-      int n = 0;
-      for (const auto& [i, s] : slots_)
-        if (s.fraction > 0.02) {
-          sum += seconds_since(s.t0) / s.fraction;
-          ++n;
-        }
-      if (n > 0) mean = sum / n;
-    }
-    double remaining = static_cast<double>(not_started_);
-    for (const auto& [i, s] : slots_) remaining += 1.0 - s.fraction;
-    if (remaining <= 0) return 0;
-    return remaining * mean / workers_;
-  }
-
-  void line(std::size_t index, const std::string& text) {
-    if (!out_) return;
-    *out_ << "study: [" << index + 1 << "/" << total_ << "] " << text << "\n" << std::flush;
+  double now() const { return seconds_since(t0_); }
+  void write(const std::string& text) {
+    if (out_ && !text.empty()) *out_ << text << std::flush;
   }
 
   std::ostream* out_;
-  std::size_t total_;
-  int workers_;
-  double interval_s_, step_;
+  ProgressView view_;
+  Clock::time_point t0_;
   std::mutex mutex_;
-  std::map<std::size_t, Slot> slots_;
-  std::vector<double> walls_;
-  std::size_t not_started_ = 0, done_ = 0;
 };
 
 }  // namespace
@@ -236,8 +167,14 @@ SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std:
   report.workers = plan_workers(todo, cores);
   const int threads = report.workers.threads_per_run;
 
-  Reporter reporter(options.progress, runs.size(), report.workers.workers, options.progress_interval_s,
-                    options.progress_step);
+  ProgressSettings progress;
+  progress.mode = options.progress ? options.progress_mode : ProgressMode::none;
+  progress.total = runs.size();
+  progress.workers = report.workers.workers;
+  progress.interval_s = options.progress_interval_s;
+  progress.step = options.progress_step;
+  progress.columns = options.progress_columns;
+  Reporter reporter(options.progress, progress);
   const auto stopped = [&] { return options.stop && options.stop->load(); };
   std::vector<store::QueueJob> jobs;
   for (std::size_t k = 0; k < runs.size(); ++k) {
@@ -289,6 +226,7 @@ SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std:
   };
   callbacks.warning = [&](const std::string& w) { reporter.note("warning: " + w); };
   store::run_jobs(&db, jobs, report.workers.workers, options.policy, options.stop, callbacks);
+  reporter.close();
   report.interrupted = stopped() && std::any_of(report.runs.begin(), report.runs.end(), [](const RunStatus& s) {
                          return s.outcome == RunOutcome::not_started || s.outcome == RunOutcome::interrupted;
                        });

@@ -15,6 +15,7 @@
 #include "store/results_db.hpp"
 #include "store/run_queue.hpp"
 #include "study/campaign.hpp"
+#include "study/progress_view.hpp"
 
 namespace dem::study {
 
@@ -36,8 +37,10 @@ struct SweepOptions {
   store::QueuePolicy policy;   // stale time and heartbeat period
   const std::atomic<bool>* stop = nullptr;  // set (by a signal): claim no further run, stop running ones
   std::ostream* progress = nullptr;         // progress lines (stderr); nullptr: silent
-  double progress_interval_s = 30;          // at most one progress line per run this often
+  ProgressMode progress_mode = ProgressMode::plain;  // live status lines or plain log lines (progress_view.hpp)
+  double progress_interval_s = 30;          // plain: at most one progress line per run this often
   double progress_step = 0.25;              // ... and only once the run has gone this share further
+  int progress_columns = 100;               // live: the terminal's width
   std::string field_root;      // non-empty: each run writes VTK/PNG fields to field_root/<run_key>
   std::string cache_dir;       // sample cache ("" = none)
 };

@@ -180,3 +180,42 @@ TEST_CASE("study sweep --quiet prints no progress lines; without it a run logs i
   REQUIRE(quiet.code == 0);
   CHECK(quiet.err.find("[1/1]") == std::string::npos);
 }
+
+TEST_CASE("study sweep --progress: plain lines, live status lines rewritten in place, or none; a bad mode exits 2",
+          "[study][cli][progress]") {
+  TempDir dir;
+  const std::string campaign = study_test::write_campaign(dir);
+  FakeShear fake;
+  const auto plain = cli({"sweep", "alpha=0", "seed=1", "--progress", "plain", "--campaign", campaign, "--db",
+                          dir.file("a.sqlite")},
+                         fake.backend());
+  REQUIRE(plain.code == 0);
+  CHECK_THAT(plain.err, Contains("[1/1] start") && Contains("[1/1] complete") && Contains("1/1 runs done"));
+  CHECK(plain.err.find('\033') == std::string::npos);
+
+  const auto live = cli({"sweep", "alpha=0", "seed=1", "--progress", "live", "--campaign", campaign, "--db",
+                         dir.file("b.sqlite")},
+                        fake.backend());
+  REQUIRE(live.code == 0);
+  CHECK_THAT(live.err, Contains("worker 1 [1/1]") && Contains("\033[") && Contains("[1/1] complete") &&
+                           Contains("1/1 runs done"));
+  CHECK(live.err.find("[1/1] start") == std::string::npos);
+
+  const auto none = cli({"sweep", "alpha=0", "seed=1", "--progress", "none", "--campaign", campaign, "--db",
+                         dir.file("c.sqlite")},
+                        fake.backend());
+  REQUIRE(none.code == 0);
+  CHECK(none.err.find("[1/1]") == std::string::npos);
+
+  const auto bad = cli({"sweep", "alpha=0", "seed=1", "--progress", "fancy", "--campaign", campaign, "--db",
+                        dir.file("d.sqlite")},
+                       fake.backend());
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.err, Contains("--progress: unknown progress mode 'fancy' (allowed: live, plain, none)"));
+  CHECK_FALSE(fs::exists(dir.file("d.sqlite")));
+  const auto both = cli({"sweep", "alpha=0", "--quiet", "--progress", "live", "--campaign", campaign, "--db",
+                         dir.file("e.sqlite")},
+                        fake.backend());
+  CHECK(both.code == 2);
+  CHECK_THAT(both.err, Contains("--quiet") && Contains("--progress"));
+}
