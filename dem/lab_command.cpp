@@ -17,6 +17,7 @@
 #include "common/paths.hpp"
 #include "common/schema_json.hpp"
 #include "common/statistics.hpp"
+#include "engine/fields/pvd_collection.hpp"
 #include "engine/fields/snapshot_pictures.hpp"
 #include "engine/fields/vtk_writer.hpp"
 #include "engine/lab/converged_settings.hpp"
@@ -52,6 +53,7 @@ struct LabOptions {
   int threads = 1;
   std::string cache{kSampleCache};
   std::string snapshots;
+  double snapshot_every = 0;  // percent of the strain limit (direct shear); 0: peak and end only
   bool json = false;
 };
 
@@ -101,13 +103,21 @@ void apply_sets(LabOptions& o, lab::MicroParams& p) {
   lab::validate(p, "parameters");
 }
 
+// VTK snapshots in DIR/STEM.pvd (the test's abscissa as time), pictures at the peak and end.
 lab::SnapshotHook snapshot_hook(const std::string& dir, const std::string& stem) {
   if (dir.empty()) return {};
   std::filesystem::create_directories(dir);
-  return [dir, stem](const Simulation& sim, const std::string& label) {
-    const std::string base = (std::filesystem::path(dir) / (stem + "_" + label)).string();
-    std::vector<std::string> paths = fields::write_snapshot_vtk(sim, base).all();
-    for (auto& png : fields::write_snapshot_pictures(sim, base)) paths.push_back(png);
+  auto pvd = std::make_shared<fields::PvdCollection>((std::filesystem::path(dir) / (stem + ".pvd")).string());
+  return [dir, stem, pvd](const Simulation& sim, const lab::SnapshotPoint& at) {
+    const std::string base = (std::filesystem::path(dir) / (stem + "_" + at.label)).string();
+    fields::VtkOptions o;
+    o.field_values = {{"x", at.x}};
+    std::vector<std::string> paths = fields::write_snapshot_vtk(sim, base, o).all();
+    const bool first = pvd->datasets().empty();
+    pvd->add(at.x, paths);
+    if (!at.periodic)
+      for (auto& png : fields::write_snapshot_pictures(sim, base)) paths.push_back(png);
+    if (first) paths.push_back(pvd->path());
     return paths;
   };
 }
@@ -177,6 +187,7 @@ std::vector<RunOutcome> run_all(const LabOptions& o, const lab::MicroParams& p, 
       context.threads = o.threads;
       context.cache_dir = o.cache;
       context.snapshot = snapshot_hook(o.snapshots, r.test + "_seed" + std::to_string(r.seed));
+      context.snapshot_every = o.snapshot_every / 100;
       try {
         r.result = t.type->run(p, t.spec, t.lab, r.seed, context);
       } catch (const std::exception& e) {
@@ -212,6 +223,8 @@ int run(LabOptions& o) {
   lab::MicroParams p = load_parameters(o);
   apply_sets(o, p);
   std::vector<Prepared> tests;
+  if (o.snapshot_every > 0 && o.snapshots.empty())
+    throw InputError("--snapshot-every " + format_number(o.snapshot_every) + " needs --snapshots DIR (the snapshots go there)");
   for (const std::string& t : tests_of(o)) tests.push_back(prepare(o, t, p));
   if (!o.json)
     for (const auto& t : tests)
@@ -297,6 +310,9 @@ void add_common_options(CLI::App* c, LabOptions& o) {
   c->add_option("--threads", o.threads, "threads inside each run")->check(CLI::Range(1, 1024));
   c->add_option("--cache", o.cache, "sample cache folder ('' for none)");
   c->add_option("--snapshots", o.snapshots, "write VTK and PNG snapshots of the end state into this folder");
+  c->add_option("--snapshot-every", o.snapshot_every,
+                "direct shear with --snapshots: a VTK snapshot also every PERCENT of the strain limit (0: peak and end only)")
+      ->check(CLI::Range(0.0, 100.0));
   c->add_flag("--json", o.json, "print one JSON object");
 }
 

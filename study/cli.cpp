@@ -72,6 +72,7 @@ struct SweepArgs {
   int jobs = 0;
   bool fields = false, json = false, dry_run = false, accept_unmet = false, quiet = false;
   double stale_after = store::QueuePolicy{}.stale_after_s, heartbeat = store::QueuePolicy{}.heartbeat_s;
+  double snapshot_every = 0;  // percent of the strain limit; 0: peak and end only
 };
 
 int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::ostream& err) {
@@ -95,6 +96,8 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
   for (const auto& line : plan.settings_notes) err << "study: lab " << line << "\n";
   const ProgressMode progress =
       a.quiet ? ProgressMode::none : a.progress.empty() ? ctx.progress : parse_progress_mode(a.progress, "--progress");
+  if (a.snapshot_every > 0 && !a.fields)
+    throw InputError("--snapshot-every " + format_number(a.snapshot_every) + " needs --fields (the snapshots go there)");
   if (a.stale_after <= a.heartbeat)
     throw InputError("--stale-after (" + std::to_string(a.stale_after) + " s) must be longer than --heartbeat (" +
                      std::to_string(a.heartbeat) + " s)");
@@ -138,6 +141,7 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
                       : a.cache_dir.empty() ? (db_dir(a.db) / "cache" / "samples").string()
                                             : a.cache_dir;
   if (a.fields) options.field_root = (db_dir(a.db) / "fields" / plan.campaign_name).string();
+  options.snapshot_every = a.snapshot_every / 100;
 
   err << "study: campaign " << plan.campaign_name << " (id " << campaign_id << "), scale "
       << (plan.scale.empty() ? "base" : plan.scale) << ", parameters " << plan.parameters_source << ": "
@@ -195,6 +199,10 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
                     "it) or none; default: live on a terminal, plain otherwise")
       ->excludes(quiet);
   sweep->add_flag("--fields", sw.fields, "write the engine's VTK/PNG field snapshots (Figs 6-9) next to the database");
+  sweep->add_option("--snapshot-every", sw.snapshot_every,
+                    "with --fields: a VTK snapshot also every PERCENT of the strain limit (in fields.pvd beside the "
+                    "peak and end ones; 0: those two only)")
+      ->check(CLI::Range(0.0, 100.0));
   sweep->add_flag("--json", sw.json, "print the sweep report as JSON on stdout");
   sweep->add_flag("--dry-run", sw.dry_run, "print the plan (run keys) and stop; nothing is written");
   sweep->add_option("--stale-after", sw.stale_after, "seconds without heartbeat after which a running run is taken over")

@@ -3,8 +3,10 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "common/format.hpp"
+#include "engine/fields/pvd_collection.hpp"
 #include "engine/fields/snapshot_pictures.hpp"
 #include "engine/fields/vtk_writer.hpp"
 #include "engine/lab/lab_registry.hpp"
@@ -13,17 +15,31 @@ namespace dem::study {
 
 namespace {
 
-// The snapshots of Figs 6-9 at the labels the test asks for ("peak", "end"): VTK for ParaView
-// and the four pictures with their 2x2 grid, as plan.field_dir/<label>_*.
+// The snapshots of Figs 6-9 at the points the test asks for ("peak", "end", and every
+// --snapshot-every share of the strain limit): VTK for ParaView, listed in
+// plan.field_dir/fields.pvd with the test's abscissa (the shear displacement) as time and alpha,
+// seed and that abscissa in every file's field data; the four pictures and their 2x2 grid at
+// the peak and the end only, as plan.field_dir/<label>_*.
 lab::SnapshotHook snapshot_hook(const RunPlan& plan) {
   if (plan.field_dir.empty()) return {};
   const std::string prefix = "alpha = " + format_number(plan.alpha_percent) + "%, seed " + std::to_string(plan.seed);
-  return [dir = plan.field_dir, prefix](const Simulation& sim, const std::string& label) {
-    const std::string stem = (std::filesystem::path(dir) / label).string();
-    std::vector<std::string> paths = fields::write_snapshot_vtk(sim, stem).all();
-    fields::PictureOptions options;
-    options.title = prefix + ", " + label;
-    for (auto& p : fields::write_snapshot_pictures(sim, stem, options)) paths.push_back(std::move(p));
+  auto pvd = std::make_shared<fields::PvdCollection>((std::filesystem::path(plan.field_dir) / "fields.pvd").string());
+  fields::VtkOptions vtk;
+  vtk.field_values = {{"alpha_percent", plan.alpha_percent}, {"seed", static_cast<double>(plan.seed)}};
+  const std::string abscissa = plan.setup.test == "direct_shear" ? "shear_displacement" : "strain";
+  return [dir = plan.field_dir, prefix, pvd, vtk, abscissa](const Simulation& sim, const lab::SnapshotPoint& at) {
+    const std::string stem = (std::filesystem::path(dir) / at.label).string();
+    fields::VtkOptions o = vtk;
+    o.field_values.emplace_back(abscissa, at.x);
+    std::vector<std::string> paths = fields::write_snapshot_vtk(sim, stem, o).all();
+    const bool first = pvd->datasets().empty();
+    pvd->add(at.x, paths);
+    if (!at.periodic) {
+      fields::PictureOptions options;
+      options.title = prefix + ", " + at.label;
+      for (auto& p : fields::write_snapshot_pictures(sim, stem, options)) paths.push_back(std::move(p));
+    }
+    if (first) paths.push_back(pvd->path());
     return paths;
   };
 }

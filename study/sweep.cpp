@@ -188,6 +188,7 @@ SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std:
       lab::RunContext context;
       context.threads = threads;
       context.cache_dir = options.cache_dir;
+      context.snapshot_every = options.snapshot_every;
       context.progress = [&, k](const lab::ProgressPoint& p) {
         if (stopped()) throw store::RunInterrupted("interrupted at x = " + format_number(p.x, 4) + "; the next sweep runs it again");
         reporter.update(k, p);

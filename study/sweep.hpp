@@ -42,6 +42,7 @@ struct SweepOptions {
   double progress_step = 0.25;              // ... and only once the run has gone this share further
   int progress_columns = 100;               // live: the terminal's width
   std::string field_root;      // non-empty: each run writes VTK/PNG fields to field_root/<run_key>
+  double snapshot_every = 0;   // with field_root: a VTK snapshot also every this share of the strain limit
   std::string cache_dir;       // sample cache ("" = none)
 };
 

@@ -3,6 +3,7 @@
 add_library(dem_fields STATIC
   particle_stress.cpp
   vtk_writer.cpp
+  pvd_collection.cpp
   snapshot_pictures.cpp
 )
 target_link_libraries(dem_fields PUBLIC dem_engine dem_plot dem_flags)

@@ -58,7 +58,7 @@ BrazilianResult run_brazilian(const MicroParams& p, const BrazilianSpec& spec, c
   const double to_stress = 2.0 / (std::numbers::pi * spec.diameter * L);
   scene.stress = [to_stress](double f) { return to_stress * f; };  // sigma_t = 2F/(pi D L)
   run_platen_loading(*sim, scene, s, context, r);
-  if (context.snapshot) r.artifacts = context.snapshot(*sim, "end");
+  if (context.snapshot) r.artifacts = context.snapshot(*sim, {"end", r.curve.empty() ? 0.0 : r.curve.back().strain});
   r.tensile_strength = r.peak_stress;
   return r;
 }

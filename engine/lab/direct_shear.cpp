@@ -4,6 +4,7 @@
 #include "engine/lab/loading_control.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <sstream>
 
@@ -191,6 +192,9 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
   const double w = spec.residual_window;
   CurveLandmarks marks;
   bool peak_written = false;
+  // Periodic snapshots (RunContext::snapshot_every): the next share of the strain limit due.
+  const double every = context.snapshot ? context.snapshot_every : 0.0;
+  int next_share = 1;
   while (true) {
     sim->advance(s.record_every);
     const Wall& a = sim->wall(box.upper);
@@ -206,9 +210,16 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
     marks.add(pt.displacement, pt.shear_stress, pt.failures.total(), control.speed());
     const bool past_peak = marks.cracked && pt.displacement > marks.peak_x;
     if (past_peak && !peak_written && pt.shear_stress < 0.97 * marks.peak_stress && context.snapshot) {
-      auto paths = context.snapshot(*sim, "peak");
+      auto paths = context.snapshot(*sim, {"peak", pt.displacement});
       r.artifacts.insert(r.artifacts.end(), paths.begin(), paths.end());
       peak_written = true;
+    }
+    if (every > 0 && next_share * every < 1.0 - 1e-9 && pt.displacement >= next_share * every * max_displacement) {
+      char label[32];
+      std::snprintf(label, sizeof label, "at_%gpct", 100.0 * every * next_share);
+      auto paths = context.snapshot(*sim, {label, pt.displacement, true});
+      r.artifacts.insert(r.artifacts.end(), paths.begin(), paths.end());
+      while (pt.displacement >= next_share * every * max_displacement) ++next_share;
     }
     // Residual stage: past the peak, the mean stress of the last window of displacement is
     // within the tolerance of the window before it.
@@ -227,7 +238,7 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
     if (control.adaptive()) move_walls(control.update(sim->max_bond_utilisation(), pt.failures.total()), pt.displacement);
   }
   if (context.snapshot) {
-    auto paths = context.snapshot(*sim, "end");
+    auto paths = context.snapshot(*sim, {"end", r.curve.empty() ? 0.0 : r.curve.back().displacement});
     r.artifacts.insert(r.artifacts.end(), paths.begin(), paths.end());
   }
 

@@ -41,9 +41,17 @@ struct LabSettings {
 const schema::Schema<LabSettings>& lab_settings_schema();
 void validate(const LabSettings& s, std::string_view where = "lab");
 
+// Where a snapshot is taken: its label ("peak", "end", or "at_10pct" for the periodic ones of
+// RunContext::snapshot_every) and the test's abscissa there (shear displacement in m, or strain).
+struct SnapshotPoint {
+  std::string label;
+  double x = 0;
+  bool periodic = false;  // one of the snapshot_every ones (the hook may write less for them)
+};
+
 // Writes field snapshots (VTK, PNG) of a state and returns the paths; given by the caller, so
-// that the lab stays free of file output. label: "peak", "end".
-using SnapshotHook = std::function<std::vector<std::string>(const Simulation&, const std::string& label)>;
+// that the lab stays free of file output.
+using SnapshotHook = std::function<std::vector<std::string>(const Simulation&, const SnapshotPoint&)>;
 
 // A point of a test's curve as it is reached: the test's abscissa (strain or displacement),
 // its stress, and the bond failures so far. May throw to stop the run (an interrupt).
@@ -58,6 +66,7 @@ struct RunContext {
   int threads = 1;            // threads inside the run (the simulation's parallel regions)
   std::string cache_dir;      // sample cache ("" = none)
   SnapshotHook snapshot;      // field snapshots, if any
+  double snapshot_every = 0;  // direct shear: a snapshot also every this share of the strain limit (0: peak and end only)
   ProgressHook progress;      // progress reports, if any
 };
 

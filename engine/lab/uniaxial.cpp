@@ -121,7 +121,7 @@ UcsResult run_ucs(const MicroParams& p, const UcsSpec& spec, const LabSettings& 
   scene.stress = [&](double f) { return f / (spec.width * L); };
   scene.lateral_strain = [&] { return fitted_lateral_strain(sim->particles(), x0); };
   run_platen_loading(*sim, scene, s, context, r);
-  if (context.snapshot) r.artifacts = context.snapshot(*sim, "end");
+  if (context.snapshot) r.artifacts = context.snapshot(*sim, {"end", r.curve.empty() ? 0.0 : r.curve.back().strain});
 
   r.ucs = r.peak_stress;
   const ElasticProperties e = elastic_properties(r.curve, r.peak_stress, spec.modulus);

@@ -3,7 +3,10 @@
 // run stops at the residual stage, and a too-fast shear is flagged by its inertial number.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "engine/lab/direct_shear.hpp"
 
@@ -28,7 +31,15 @@ TEST_CASE("direct shear: servo-held normal stress, outcomes from the curve, stop
   lab.max_strain = 0.2;  // 6 mm: room to reach the residual stage
   const DirectShearSpec spec = small_box();
   const MicroParams micro;
-  const DirectShearResult r = run_direct_shear(micro, spec, lab, 1);
+  // Snapshots every 20 % of the strain limit besides the peak and the end (the hook only records).
+  std::vector<SnapshotPoint> snapshots;
+  RunContext context;
+  context.snapshot_every = 0.2;
+  context.snapshot = [&](const dem::Simulation&, const SnapshotPoint& at) {
+    snapshots.push_back(at);
+    return std::vector<std::string>{at.label + ".vtp"};
+  };
+  const DirectShearResult r = run_direct_shear(micro, spec, lab, 1, context);
   REQUIRE(r.curve.size() > 20);
   REQUIRE(r.joint_particles > 0);
 
@@ -71,6 +82,27 @@ TEST_CASE("direct shear: servo-held normal stress, outcomes from the curve, stop
   CHECK(expected > 1e-4);
   REQUIRE(r.warnings.size() == 1);
   CHECK(r.warnings[0].find("inertial number") != std::string::npos);
+
+  // The periodic snapshots: at_20pct, at_40pct, ... as far as the run went, each at the first
+  // record past its share of the strain limit, in order; the peak one once, the end one last.
+  const double limit = lab.max_strain * spec.width;
+  std::vector<std::string> periodic;
+  for (const SnapshotPoint& s : snapshots)
+    if (s.periodic) {
+      periodic.push_back(s.label);
+      const double share = 0.2 * static_cast<double>(periodic.size());
+      CHECK(s.x >= share * limit);
+      CHECK(s.x < share * limit + 2 * (r.curve[1].displacement - r.curve[0].displacement) + 1e-9);
+    }
+  const auto reached = static_cast<std::size_t>(std::floor(r.curve.back().displacement / (0.2 * limit)));
+  REQUIRE(reached >= 1);
+  CHECK(periodic.size() == reached);
+  CHECK(periodic.front() == "at_20pct");
+  CHECK(std::count_if(snapshots.begin(), snapshots.end(), [](const SnapshotPoint& s) { return s.label == "peak"; }) == 1);
+  CHECK(snapshots.back().label == "end");
+  CHECK(snapshots.back().x == r.curve.back().displacement);
+  for (std::size_t k = 1; k < snapshots.size(); ++k) CHECK(snapshots[k].x >= snapshots[k - 1].x);
+  CHECK(r.artifacts.size() == snapshots.size());
 }
 
 TEST_CASE("direct shear settings out of range are refused naming the field") {

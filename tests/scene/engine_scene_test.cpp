@@ -179,7 +179,7 @@ TEST_CASE("a servo box scene runs: CSV rows and columns, walls loaded, energy ba
   CHECK(r.particles == 50);
   CHECK(r.steps == 3000);
   CHECK(r.csv_rows == 11);  // step 0, then every 300 steps
-  CHECK(r.vtk_files.size() == 3 * 3);  // steps 0, 1500, 3000; three files each
+  CHECK(r.vtk_files.size() == 3 * 4);  // steps 0, 1500, 3000; particles, contacts, failures, walls each
   for (const auto& f : r.vtk_files) CHECK(std::filesystem::exists(f));
 
   const Csv c = read_csv(dir + "/box.csv");

@@ -1,0 +1,92 @@
+// The .pvd collection of a run's snapshots, parsed back: every snapshot file listed once with its
+// time (the shear displacement), sorted by time, one part per kind of file, paths relative to the
+// collection's folder, rewritten whole after every snapshot.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/fields/pvd_collection.hpp"
+#include "support/temp_dir.hpp"
+
+using namespace dem::fields;
+
+namespace {
+
+struct Entry {
+  double time = 0;
+  int part = -1;
+  std::string name, file;
+};
+
+std::string attribute(const std::string& tag, const std::string& name) {
+  const std::string key = " " + name + "=\"";
+  const std::size_t a = tag.find(key);
+  REQUIRE(a != std::string::npos);
+  const std::size_t b = a + key.size();
+  return tag.substr(b, tag.find('"', b) - b);
+}
+
+std::vector<Entry> parse(const std::string& text) {
+  REQUIRE(text.rfind("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\"", 0) == 0);
+  REQUIRE(text.find("</Collection>\n</VTKFile>\n") != std::string::npos);
+  std::vector<Entry> out;
+  for (std::size_t pos = text.find("<DataSet "); pos != std::string::npos; pos = text.find("<DataSet ", pos + 1)) {
+    const std::string tag = text.substr(pos, text.find("/>", pos) - pos);
+    out.push_back({std::stod(attribute(tag, "timestep")), std::stoi(attribute(tag, "part")), attribute(tag, "name"),
+                   attribute(tag, "file")});
+  }
+  return out;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  REQUIRE(in.good());
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+}  // namespace
+
+TEST_CASE("a run's .pvd lists every snapshot file with its shear displacement as time", "[vtk][pvd]") {
+  dem::testing::TempDir dir("dem_pvd_test");
+  const std::string folder = dir.file("run");
+  std::filesystem::create_directories(folder);
+  PvdCollection pvd(folder + "/fields.pvd");
+  const auto files = [&](const std::string& label) {
+    return std::vector<std::string>{folder + "/" + label + "_particles.vtp", folder + "/" + label + "_contacts.vtp",
+                                    folder + "/" + label + "_failures.vtp", folder + "/" + label + "_walls.vtp"};
+  };
+  pvd.add(0.0006, files("at_10pct"));
+  const std::size_t after_one = parse(slurp(pvd.path())).size();
+  CHECK(after_one == 4);
+  pvd.add(0.0021, files("end"));
+  pvd.add(0.0013, files("peak"));  // written after the end one here: the file is still in time order
+
+  const std::vector<Entry> e = parse(slurp(folder + "/fields.pvd"));
+  REQUIRE(e.size() == 12);
+  std::map<std::string, int> part_of;
+  std::map<double, int> per_time;
+  for (std::size_t k = 0; k < e.size(); ++k) {
+    INFO(e[k].file);
+    if (k > 0) CHECK(e[k].time >= e[k - 1].time);
+    ++per_time[e[k].time];
+    // The part follows the kind of file, the same across times.
+    if (part_of.count(e[k].name)) CHECK(part_of[e[k].name] == e[k].part);
+    part_of[e[k].name] = e[k].part;
+    CHECK(e[k].file.find('/') == std::string::npos);  // relative to the .pvd's folder
+    CHECK(e[k].file.find(e[k].name) != std::string::npos);
+  }
+  CHECK(per_time == std::map<double, int>{{0.0006, 4}, {0.0013, 4}, {0.0021, 4}});
+  CHECK(part_of == std::map<std::string, int>{{"particles", 0}, {"contacts", 1}, {"failures", 2}, {"walls", 3}});
+  CHECK(e[0].file == "at_10pct_particles.vtp");
+  CHECK(e[4].file == "peak_particles.vtp");
+  CHECK(e[11].file == "end_walls.vtp");
+  // Times round-trip exactly.
+  CHECK(e[8].time == 0.0021);
+}
