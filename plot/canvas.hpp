@@ -1,9 +1,11 @@
 #pragma once
-// A white RGB image with its Cairo context, written as PNG, plus the few text and colour
-// helpers the charts and field pictures share.
+// A white RGB image with its Cairo context, written as PNG; the same drawing as a PDF or SVG
+// file (write_image); plus the few text and colour helpers the charts and field pictures share.
 #include <cairo.h>
 
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "plot/color.hpp"
 
@@ -38,11 +40,28 @@ class Canvas {
   int width_ = 0, height_ = 0;
 };
 
+// PNG (raster), PDF and SVG (vector, one pixel drawn as one point).
+enum class ImageFormat { png, pdf, svg };
+std::string to_string(ImageFormat f);  // "png", "pdf", "svg": also the file extension
+// "png", "pdf" or "svg"; anything else throws std::invalid_argument listing them.
+ImageFormat image_format(const std::string& name);
+// "png,pdf" -> {png, pdf}; an empty, unknown or repeated name throws std::invalid_argument.
+std::vector<ImageFormat> image_formats(const std::string& list);
+
+// Draws with `draw` on a white width x height page and writes it to `path` in `format`
+// (whatever the path's extension). Throws std::runtime_error naming the path when the surface
+// cannot be made, drawing failed or the file cannot be written.
+void write_image(int width, int height, ImageFormat format, const std::string& path,
+                 const std::function<void(cairo_t*)>& draw);
+
 void set_color(cairo_t* cr, const Color& c);
 void set_font(cairo_t* cr, double size_px, bool bold = false);
 double font_size(cairo_t* cr);  // of the current font, px
 
 double text_width(cairo_t* cr, const std::string& text);
+// Shrinks the current font until `text` is at most max_width wide, not below min_size px;
+// returns the size set.
+double fit_font(cairo_t* cr, const std::string& text, double max_width, double min_size);
 // Height of capital letters in the current font: the box text is aligned by.
 double cap_height(cairo_t* cr);
 

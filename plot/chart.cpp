@@ -79,7 +79,9 @@ void draw_label(cairo_t* cr, const std::string& label, double x, double y, doubl
 
 struct Layout {
   Sizes z;
-  Rect plot;
+  Rect panel, plot;
+  bool legend_below = false;
+  double legend_strip_y = 0;
   AxisPlan x, y, y2;
   bool y2_on = false;
 };
@@ -89,6 +91,10 @@ void validate(const Chart& c) {
     if (s.x.size() != s.y.size())
       throw std::runtime_error("plot: series '" + s.label + "' has " + std::to_string(s.x.size()) + " x but " +
                                std::to_string(s.y.size()) + " y values");
+    if (s.band_low.size() != s.band_high.size() || (!s.band_low.empty() && s.band_low.size() != s.y.size()))
+      throw std::runtime_error("plot: series '" + s.label + "' has a band of " + std::to_string(s.band_low.size()) +
+                               " low and " + std::to_string(s.band_high.size()) + " high values for " +
+                               std::to_string(s.y.size()) + " points");
     if (!s.y_error.empty() && s.y_error.size() != s.y.size())
       throw std::runtime_error("plot: series '" + s.label + "' has " + std::to_string(s.y_error.size()) +
                                " error bars for " + std::to_string(s.y.size()) + " points");
@@ -103,9 +109,37 @@ double max_width(cairo_t* cr, const std::vector<std::string>& labels) {
   return w;
 }
 
-Layout make_layout(cairo_t* cr, const Chart& c, const Rect& panel) {
+// The legend's entries (series with a label) and their sizes.
+struct LegendPlan {
+  std::vector<std::size_t> rows;  // series indices
+  double pad = 0, sample = 0, gap = 0, row_h = 0, label_w = 0;
+  std::vector<double> widths;  // of each entry in a horizontal strip
+  double box_w() const { return pad + sample + gap + label_w + pad; }
+  double box_h() const { return 0.6 * pad * 2 + row_h * static_cast<double>(rows.size()); }
+};
+
+LegendPlan plan_legend(cairo_t* cr, const Chart& c, const Sizes& z);
+
+// Rows of a horizontal legend strip `width` wide: the entries' indices into LegendPlan::rows.
+std::vector<std::vector<std::size_t>> strip_rows(const LegendPlan& lp, double width) {
+  std::vector<std::vector<std::size_t>> out;
+  double x = 0;
+  for (std::size_t k = 0; k < lp.rows.size(); ++k) {
+    if (out.empty() || (x + lp.widths[k] > width && !out.back().empty())) {
+      out.emplace_back();
+      x = 0;
+    }
+    out.back().push_back(k);
+    x += lp.widths[k];
+  }
+  return out;
+}
+
+// below: the legend goes in a strip under the x axis label, outside the plot area.
+Layout make_layout(cairo_t* cr, const Chart& c, const Rect& panel, bool legend_below = false) {
   validate(c);
   Layout L;
+  L.panel = panel;
   L.z = sizes_for(panel);
   const Sizes& z = L.z;
   L.y2_on = std::any_of(c.series.begin(), c.series.end(), [](const Series& s) { return s.right_axis; });
@@ -119,6 +153,10 @@ Layout make_layout(cairo_t* cr, const Chart& c, const Rect& panel) {
       if (!s.y_error.empty()) {
         ys_of.push_back(s.y[i] + std::abs(s.y_error[i]));
         ys_of.push_back(s.y[i] - std::abs(s.y_error[i]));
+      }
+      if (!s.band_low.empty()) {
+        ys_of.push_back(s.band_low[i]);
+        ys_of.push_back(s.band_high[i]);
       }
     }
   }
@@ -140,8 +178,14 @@ Layout make_layout(cairo_t* cr, const Chart& c, const Rect& panel) {
   if (L.y2_on)
     right = z.pad + (c.y2.label.empty() ? 0 : label_cap + 10 * z.s) + max_width(cr, L.y2.labels) + 4 * z.s +
             z.tick_len;
-  const double bottom = z.pad + z.tick_len + 4 * z.s + tick_cap +
-                        (c.x.label.empty() ? 0 : 12 * z.s + label_cap + 0.25 * z.label_font);
+  double bottom = z.pad + z.tick_len + 4 * z.s + tick_cap +
+                  (c.x.label.empty() ? 0 : 12 * z.s + label_cap + 0.25 * z.label_font);
+  L.legend_below = legend_below;
+  if (legend_below) {
+    const LegendPlan lp = plan_legend(cr, c, z);
+    L.legend_strip_y = bottom - z.pad + 6 * z.s;  // from the plot's bottom
+    bottom += 6 * z.s + lp.row_h * static_cast<double>(strip_rows(lp, panel.w - 2 * z.pad).size());
+  }
 
   // Whole pixels, so the 1 px frame and grid lines stay crisp.
   L.plot.x = std::round(panel.x + left);
@@ -194,6 +238,35 @@ void draw_series(cairo_t* cr, const Layout& L, const Series& s, const Color& col
     return x >= guard.x && x <= guard.right() && y >= guard.y && y <= guard.bottom();
   };
   const std::size_t n = s.x.size();
+
+  // The band: a translucent polygon along the high values and back along the low ones, one per
+  // stretch of finite values.
+  if (!s.band_low.empty()) {
+    set_color(cr, with_alpha(col, 0.22));
+    std::size_t k = 0;
+    while (k < n) {
+      const auto finite = [&](std::size_t i) {
+        return std::isfinite(px_x(L, s.x[i])) && std::isfinite(px_y(ya, L, s.band_low[i])) &&
+               std::isfinite(px_y(ya, L, s.band_high[i]));
+      };
+      while (k < n && !finite(k)) ++k;
+      std::size_t e = k;
+      while (e < n && finite(e)) ++e;
+      if (e > k + 1) {
+        for (std::size_t i = k; i < e; ++i) {
+          const double x = std::clamp(px_x(L, s.x[i]), guard.x, guard.right());
+          const double y = std::clamp(px_y(ya, L, s.band_high[i]), guard.y, guard.bottom());
+          i == k ? cairo_move_to(cr, x, y) : cairo_line_to(cr, x, y);
+        }
+        for (std::size_t i = e; i-- > k;)
+          cairo_line_to(cr, std::clamp(px_x(L, s.x[i]), guard.x, guard.right()),
+                        std::clamp(px_y(ya, L, s.band_low[i]), guard.y, guard.bottom()));
+        cairo_close_path(cr);
+        cairo_fill(cr);
+      }
+      k = e;
+    }
+  }
 
   if (!s.y_error.empty()) {
     set_color(cr, col);
@@ -389,7 +462,13 @@ void draw_axes(cairo_t* cr, const Layout& L, const Chart& c) {
   if (!c.title.empty()) {
     set_font(cr, z.title_font, true);
     set_color(cr, kInk);
-    draw_text(cr, c.title, mid_x, p.y - 14 * z.s, 0.5, 1);
+    // Never cut by the panel: shrunk to fit and centred on the panel if the plot's centre
+    // would push it over an edge.
+    const double room = L.panel.w - 2 * z.pad;
+    fit_font(cr, c.title, room, 0.6 * z.title_font);
+    const double half = 0.5 * std::min(room, text_width(cr, c.title));
+    const double cx = std::clamp(mid_x, L.panel.x + z.pad + half, L.panel.right() - z.pad - half);
+    draw_text(cr, c.title, cx, p.y - 14 * z.s, 0.5, 1);
   }
 }
 
@@ -436,77 +515,124 @@ std::vector<std::pair<double, double>> data_samples(const Layout& L, const Chart
   return out;
 }
 
-void draw_legend(cairo_t* cr, const Layout& L, const Chart& c) {
-  std::vector<std::size_t> rows;
+LegendPlan plan_legend(cairo_t* cr, const Chart& c, const Sizes& z) {
+  LegendPlan lp;
   for (std::size_t i = 0; i < c.series.size(); ++i)
-    if (!c.series[i].label.empty()) rows.push_back(i);
-  if (!c.legend || rows.empty()) return;
-  const Sizes& z = L.z;
+    if (!c.series[i].label.empty()) lp.rows.push_back(i);
   set_font(cr, z.legend_font);
   const double cap = cap_height(cr);
-  double label_w = 0, marker = 0;
-  for (std::size_t i : rows) {
-    label_w = std::max(label_w, text_width(cr, c.series[i].label));
+  double marker = 0;
+  for (std::size_t i : lp.rows) {
+    lp.label_w = std::max(lp.label_w, text_width(cr, c.series[i].label));
     if (c.series[i].style != Style::line) marker = std::max(marker, 2 * marker_radius(c.series[i]));
   }
-  const double pad = 8 * z.s, sample = 28 * z.s, gap = 8 * z.s;
-  const double row_h = std::max(1.9 * cap, marker + 4);
-  const double w = pad + sample + gap + label_w + pad, h = 0.6 * pad * 2 + row_h * rows.size();
-  const double inset = 10 * z.s;
-  double x = L.plot.right() - inset - w, y = L.plot.y + inset;
-  // Top-right unless that hides data another corner would not.
+  lp.pad = 8 * z.s;
+  lp.sample = 28 * z.s;
+  lp.gap = 8 * z.s;
+  lp.row_h = std::max(1.9 * cap, marker + 4);
+  for (std::size_t i : lp.rows) lp.widths.push_back(lp.sample + lp.gap + text_width(cr, c.series[i].label) + 3 * lp.pad);
+  return lp;
+}
+
+// Where the legend box goes inside the plot area: the corner hiding the fewest data samples
+// (top-right first); `hidden` is how many it hides there.
+struct Corner {
+  double x = 0, y = 0;
+  std::size_t hidden = 0;
+};
+Corner best_corner(const Layout& L, const Chart& c, const LegendPlan& lp) {
+  const double w = lp.box_w(), h = lp.box_h(), inset = 10 * L.z.s;
+  const double x = L.plot.right() - inset - w, y = L.plot.y + inset;
   const std::vector<std::pair<double, double>> corners = {
       {x, y}, {L.plot.x + inset, y}, {x, L.plot.bottom() - inset - h}, {L.plot.x + inset, L.plot.bottom() - inset - h}};
   const auto samples = data_samples(L, c);
-  std::size_t best = std::numeric_limits<std::size_t>::max();
+  Corner best{x, y, std::numeric_limits<std::size_t>::max()};
   for (const auto& [cx, cy] : corners) {
     const Rect box{cx - 3, cy - 3, w + 6, h + 6};
     const auto hidden = static_cast<std::size_t>(std::count_if(samples.begin(), samples.end(), [&box](const auto& q) {
       return q.first >= box.x && q.first <= box.right() && q.second >= box.y && q.second <= box.bottom();
     }));
-    if (hidden < best) {
-      best = hidden;
-      x = cx;
-      y = cy;
-    }
+    if (hidden < best.hidden) best = {cx, cy, hidden};
     if (hidden == 0) break;
   }
+  return best;
+}
 
-  rounded_rect(cr, x + 0.5, y + 0.5, w, h, 3);
+bool has_legend(const Chart& c) {
+  return c.legend && std::any_of(c.series.begin(), c.series.end(), [](const Series& s) { return !s.label.empty(); });
+}
+
+void draw_legend_entry(cairo_t* cr, const Chart& c, const LegendPlan& lp, std::size_t row, double x, double cy) {
+  const Series& s = c.series[lp.rows[row]];
+  const Color col = series_color(c, lp.rows[row]);
+  if (!s.band_low.empty()) {
+    set_color(cr, with_alpha(col, 0.22));
+    cairo_rectangle(cr, x, cy - 0.32 * lp.row_h, lp.sample, 0.64 * lp.row_h);
+    cairo_fill(cr);
+  }
+  set_color(cr, col);
+  if (s.style != Style::points && s.width > 0) {
+    cairo_set_line_width(cr, s.width);
+    cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
+    set_dash(cr, s);
+    cairo_move_to(cr, x, cy);
+    cairo_line_to(cr, x + lp.sample, cy);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+  }
+  if (s.style != Style::line) {
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, x + 0.5 * lp.sample, cy, marker_radius(s), 0, 2 * std::numbers::pi);
+    cairo_fill(cr);
+  }
+  set_color(cr, kInk);
+  draw_text(cr, s.label, x + lp.sample + lp.gap, cy, 0, 0.5);
+}
+
+void draw_legend(cairo_t* cr, const Layout& L, const Chart& c) {
+  if (!has_legend(c)) return;
+  const Sizes& z = L.z;
+  const LegendPlan lp = plan_legend(cr, c, z);
+  set_font(cr, z.legend_font);
+  if (L.legend_below) {  // a strip under the x axis label, centred, outside the data
+    const auto rows = strip_rows(lp, L.panel.w - 2 * z.pad);
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      double w = 0;
+      for (std::size_t k : rows[r]) w += lp.widths[k];
+      double x = L.panel.x + 0.5 * (L.panel.w - w) + lp.pad;
+      const double cy = L.plot.bottom() + L.legend_strip_y + (r + 0.5) * lp.row_h;
+      for (std::size_t k : rows[r]) {
+        draw_legend_entry(cr, c, lp, k, x, cy);
+        x += lp.widths[k];
+      }
+    }
+    return;
+  }
+  const Corner at = best_corner(L, c, lp);
+  rounded_rect(cr, at.x + 0.5, at.y + 0.5, lp.box_w(), lp.box_h(), 3);
   cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
   cairo_fill_preserve(cr);
   set_color(cr, rgb(0xc8c8c8));
   cairo_set_line_width(cr, 1.0);
   cairo_stroke(cr);
+  for (std::size_t k = 0; k < lp.rows.size(); ++k)
+    draw_legend_entry(cr, c, lp, k, at.x + lp.pad, at.y + 0.6 * lp.pad + (k + 0.5) * lp.row_h);
+}
 
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const Series& s = c.series[rows[k]];
-    const Color col = series_color(c, rows[k]);
-    const double cy = y + 0.6 * pad + (k + 0.5) * row_h;
-    set_color(cr, col);
-    if (s.style != Style::points && s.width > 0) {
-      cairo_set_line_width(cr, s.width);
-      cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
-      set_dash(cr, s);
-      cairo_move_to(cr, x + pad, cy);
-      cairo_line_to(cr, x + pad + sample, cy);
-      cairo_stroke(cr);
-      cairo_set_dash(cr, nullptr, 0, 0);
-    }
-    if (s.style != Style::line) {
-      cairo_new_sub_path(cr);
-      cairo_arc(cr, x + pad + 0.5 * sample, cy, marker_radius(s), 0, 2 * std::numbers::pi);
-      cairo_fill(cr);
-    }
-    set_color(cr, kInk);
-    draw_text(cr, s.label, x + pad + sample + gap, cy, 0, 0.5);
-  }
+// The layout the chart is drawn with: the legend inside the plot area where some corner hides
+// no data, else in a strip below it.
+Layout chart_layout(cairo_t* cr, const Chart& c, const Rect& panel) {
+  Layout L = make_layout(cr, c, panel);
+  if (!has_legend(c)) return L;
+  const LegendPlan lp = plan_legend(cr, c, L.z);
+  if (best_corner(L, c, lp).hidden == 0) return L;
+  return make_layout(cr, c, panel, true);
 }
 
 }  // namespace
 
 void draw_chart(cairo_t* cr, const Chart& chart, const Rect& panel) {
-  const Layout L = make_layout(cr, chart, panel);
+  const Layout L = chart_layout(cr, chart, panel);
   cairo_save(cr);
   cairo_rectangle(cr, panel.x, panel.y, panel.w, panel.h);
   cairo_clip(cr);
@@ -528,20 +654,23 @@ void draw_chart(cairo_t* cr, const Chart& chart, const Rect& panel) {
 Rect chart_plot_area(const Chart& chart, int width, int height) {
   if (width <= 0 || height <= 0) throw std::runtime_error("plot: chart size must be positive");
   Canvas scratch(1, 1);  // only for measuring text
-  return make_layout(scratch.cr(), chart, Rect{0, 0, double(width), double(height)}).plot;
+  return chart_layout(scratch.cr(), chart, Rect{0, 0, double(width), double(height)}).plot;
 }
 
-void write_chart_png(const Chart& chart, const std::string& path, int width, int height) {
+void write_chart(const Chart& chart, const std::string& path, ImageFormat format, int width, int height) {
   if (width <= 0 || height <= 0)
     throw std::runtime_error("plot: chart size must be positive, got " + std::to_string(width) + " x " +
                              std::to_string(height) + " for '" + path + "'");
-  Canvas canvas(width, height);
-  draw_chart(canvas.cr(), chart, Rect{0, 0, double(width), double(height)});
-  canvas.write_png(path);
+  write_image(width, height, format, path,
+              [&](cairo_t* cr) { draw_chart(cr, chart, Rect{0, 0, double(width), double(height)}); });
 }
 
-void write_chart_grid_png(const std::vector<Chart>& charts, int columns, const std::string& title,
-                          const std::string& path, int panel_width, int panel_height) {
+void write_chart_png(const Chart& chart, const std::string& path, int width, int height) {
+  write_chart(chart, path, ImageFormat::png, width, height);
+}
+
+void write_chart_grid(const std::vector<Chart>& charts, int columns, const std::string& title, const std::string& path,
+                      ImageFormat format, int panel_width, int panel_height) {
   if (columns < 1) throw std::runtime_error("plot: a chart grid needs at least one column ('" + path + "')");
   if (panel_width <= 0 || panel_height <= 0)
     throw std::runtime_error("plot: panel size must be positive ('" + path + "')");
@@ -550,19 +679,25 @@ void write_chart_grid_png(const std::vector<Chart>& charts, int columns, const s
   const int rows = std::max(1, (n + cols - 1) / cols);
   const double title_font = 20 * std::clamp(panel_width / 700.0, 0.9, 1.6);
   const int title_h = title.empty() ? 0 : static_cast<int>(std::ceil(2.4 * title_font));
-  Canvas canvas(cols * panel_width, title_h + rows * panel_height);
-  cairo_t* cr = canvas.cr();
-  for (int k = 0; k < n; ++k) {
-    const Rect panel{double((k % cols) * panel_width), double(title_h + (k / cols) * panel_height),
-                     double(panel_width), double(panel_height)};
-    draw_chart(cr, charts[static_cast<std::size_t>(k)], panel);
-  }
-  if (!title.empty()) {
-    set_font(cr, title_font, true);
-    set_color(cr, kInk);
-    draw_text(cr, title, 0.5 * canvas.width(), 0.5 * title_h + 0.2 * title_font, 0.5, 0.5);
-  }
-  canvas.write_png(path);
+  const int width = cols * panel_width;
+  write_image(width, title_h + rows * panel_height, format, path, [&](cairo_t* cr) {
+    for (int k = 0; k < n; ++k) {
+      const Rect panel{double((k % cols) * panel_width), double(title_h + (k / cols) * panel_height),
+                       double(panel_width), double(panel_height)};
+      draw_chart(cr, charts[static_cast<std::size_t>(k)], panel);
+    }
+    if (!title.empty()) {
+      set_font(cr, title_font, true);
+      fit_font(cr, title, 0.96 * width, 0.6 * title_font);
+      set_color(cr, kInk);
+      draw_text(cr, title, 0.5 * width, 0.5 * title_h + 0.2 * title_font, 0.5, 0.5);
+    }
+  });
+}
+
+void write_chart_grid_png(const std::vector<Chart>& charts, int columns, const std::string& title,
+                          const std::string& path, int panel_width, int panel_height) {
+  write_chart_grid(charts, columns, title, path, ImageFormat::png, panel_width, panel_height);
 }
 
 }  // namespace dem::plot

@@ -14,6 +14,26 @@ Color palette(int k) {
   return rgb(hex[static_cast<std::size_t>(((k % n) + n) % n)]);
 }
 
+namespace {
+struct Lab {
+  double l, a, b;
+};
+Lab to_lab(const Color& c) {
+  const auto linear = [](double u) { return u <= 0.04045 ? u / 12.92 : std::pow((u + 0.055) / 1.055, 2.4); };
+  const double r = linear(c.r), g = linear(c.g), b = linear(c.b);
+  const double x = (0.4124 * r + 0.3576 * g + 0.1805 * b) / 0.95047;
+  const double y = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+  const double z = (0.0193 * r + 0.1192 * g + 0.9505 * b) / 1.08883;
+  const auto f = [](double t) { return t > 216.0 / 24389 ? std::cbrt(t) : (24389.0 / 27 * t + 16) / 116; };
+  return {116 * f(y) - 16, 500 * (f(x) - f(y)), 200 * (f(y) - f(z))};
+}
+}  // namespace
+
+double color_difference(const Color& a, const Color& b) {
+  const Lab p = to_lab(a), q = to_lab(b);
+  return std::sqrt((p.l - q.l) * (p.l - q.l) + (p.a - q.a) * (p.a - q.a) + (p.b - q.b) * (p.b - q.b));
+}
+
 Color viridis(double t) {
   // Every 17th entry of matplotlib's 256-entry viridis table (CC0); linear interpolation
   // between them differs from the full table by well under one 8-bit level.

@@ -18,6 +18,20 @@ constexpr Color with_alpha(Color c, double alpha) {
   return c;
 }
 
+// The bond failure types, in charts and field pictures alike: TST red and CST blue as in the
+// paper's Fig. 9; the pure tensile and compressive failures (f = 1, f = 0) on the same sides in
+// colours clearly apart from them (and from each other), not shades of the same hue.
+namespace failure_colors {
+inline constexpr Color tensile = rgb(0xCC79A7);      // reddish purple (Okabe-Ito)
+inline constexpr Color compressive = rgb(0x009E73);  // bluish green (Okabe-Ito)
+inline constexpr Color tst = rgb(0xD62728);          // red
+inline constexpr Color cst = rgb(0x0B5FD6);          // blue
+}  // namespace failure_colors
+
+// CIE76 colour difference (Delta E in CIELAB, D65) between two colours, alpha ignored: above
+// about 20, two colours read as different colours, not shades.
+double color_difference(const Color& a, const Color& b);
+
 // k-th of 8 clearly distinguishable colours (Okabe–Ito based, cycles; negative k allowed).
 Color palette(int k);
 

@@ -36,6 +36,9 @@ struct Geometry {
   bool side = false;
   double side_x = 0;
   double legend_w = 0, legend_h = 0, row_h = 0;
+  double keys_y = 0, keys_h = 0, key_sample = 0;  // line keys: top (from the window's top), height, sample length
+  std::vector<std::string> title_lines;  // the title, in one or two lines that fit the width
+  double title_size = 17;
   Rect bar;  // colorbar gradient
   std::vector<std::pair<double, std::string>> bar_labels;  // value, text
 };
@@ -49,6 +52,39 @@ void check(const FieldPicture& p, int width_px) {
                              std::to_string(p.ymax) + "]");
 }
 
+// The title in one line, shrunk by at most a quarter, or else in two lines split at the ", " or
+// " (" nearest its middle, each shrunk to fit (never below 60 %).
+void fit_title(cairo_t* cr, const std::string& title, double room, double size, Geometry& g) {
+  g.title_lines.clear();
+  g.title_size = size;
+  if (title.empty()) return;
+  set_font(cr, size, true);
+  if (0.75 * text_width(cr, title) <= room) {
+    g.title_size = fit_font(cr, title, room, 0.75 * size);
+    g.title_lines = {title};
+    return;
+  }
+  std::size_t best = std::string::npos;
+  for (const char* sep : {", ", " ("})
+    for (std::size_t k = title.find(sep); k != std::string::npos; k = title.find(sep, k + 1)) {
+      const auto dist = [&](std::size_t i) { return std::abs(static_cast<double>(i) - 0.5 * title.size()); };
+      if (best == std::string::npos || dist(k) < dist(best)) best = k;
+    }
+  if (best == std::string::npos) {
+    g.title_size = fit_font(cr, title, room, 0.6 * size);
+    g.title_lines = {title};
+    return;
+  }
+  const bool comma = title.compare(best, 2, ", ") == 0;
+  g.title_lines = {title.substr(0, comma ? best + 1 : best), title.substr(best + 1)};
+  double s = size;
+  for (const auto& line : g.title_lines) {
+    set_font(cr, size, true);
+    s = std::min(s, fit_font(cr, line, room, 0.6 * size));
+  }
+  g.title_size = s;
+}
+
 Geometry make_geometry(cairo_t* cr, const FieldPicture& p, int width_px) {
   check(p, width_px);
   Geometry g;
@@ -58,8 +94,11 @@ Geometry make_geometry(cairo_t* cr, const FieldPicture& p, int width_px) {
   g.pad = 14 * g.s;
   const double s = g.s;
 
-  set_font(cr, g.title_font, true);
+  fit_title(cr, p.title, width_px - 2 * g.pad, g.title_font, g);
+  set_font(cr, g.title_size, true);
   const double title_cap = cap_height(cr);
+  const double title_block =
+      g.title_lines.empty() ? 0 : title_cap * (1 + 1.6 * static_cast<double>(g.title_lines.size() - 1));
   set_font(cr, g.text_font);
   const double cap = cap_height(cr);
 
@@ -70,6 +109,25 @@ Geometry make_geometry(cairo_t* cr, const FieldPicture& p, int width_px) {
     for (const auto& e : p.legend) lw = std::max(lw, text_width(cr, e.label));
     g.legend_w = 2 * 8 * s + 11 * s + 7 * s + lw;
     g.legend_h = 2 * 6 * s + g.row_h * p.legend.size();
+  }
+  // Line keys below the legend: a sample line (at the picture's scale if it has a length) and
+  // its label. The scale is not known yet: the longest sample is bounded by the side column.
+  double keys_w = 0;
+  if (!p.line_keys.empty()) {
+    double lw = 0, widest = 0;
+    for (const auto& k : p.line_keys) {
+      lw = std::max(lw, text_width(cr, k.label));
+      widest = std::max(widest, k.width_px);
+    }
+    // Long enough for the longest length key: the window is at most this wide, so its scale at
+    // most this large.
+    const double max_scale = (width_px - 2 * g.pad) / (p.xmax - p.xmin);
+    double longest = 0;
+    for (const auto& k : p.line_keys) longest = std::max(longest, k.length * max_scale);
+    g.key_sample = std::clamp(longest, 28 * s, 160 * s);
+    g.keys_y = g.legend_h + (p.legend.empty() ? 0 : 10 * s);
+    g.keys_h = 2 * 6 * s + std::max(g.row_h, widest + 6 * s) * p.line_keys.size();
+    keys_w = 2 * 8 * s + g.key_sample + 7 * s + lw;
   }
   double cb_w = 0, cb_label_h = 0;
   if (p.colorbar) {
@@ -84,11 +142,11 @@ Geometry make_geometry(cairo_t* cr, const FieldPicture& p, int width_px) {
     cb_w = std::max(16 * s + 8 * s + tw, text_width(cr, cb.label));
     cb_label_h = cb.label.empty() ? 0.5 * cap : cap + 10 * s;
   }
-  g.side = !p.legend.empty() || p.colorbar;
-  const double side_w = std::max(g.legend_w, cb_w);
+  g.side = !p.legend.empty() || p.colorbar || !p.line_keys.empty();
+  const double side_w = std::max({g.legend_w, cb_w, keys_w});
   const double right = g.side ? 18 * s + side_w + g.pad : g.pad;
 
-  const double top = g.pad + (p.title.empty() ? 0 : title_cap + 12 * s);
+  const double top = g.pad + (p.title.empty() ? 0 : title_block + 12 * s);
   const double bottom = g.pad + 12 * s + cap;  // scale bar
   FieldLayout& L = g.L;
   L.width = width_px;
@@ -100,15 +158,16 @@ Geometry make_geometry(cairo_t* cr, const FieldPicture& p, int width_px) {
   L.scale = L.window.w / (p.xmax - p.xmin);
   L.window.h = std::max(1.0, (p.ymax - p.ymin) * L.scale);
 
-  const double gap = (!p.legend.empty() && p.colorbar) ? 20 * s : 0;
+  const double above_bar = g.keys_h > 0 ? g.keys_y + g.keys_h : g.legend_h;
+  const double gap = (above_bar > 0 && p.colorbar) ? 20 * s : 0;
   const double min_bar = 120 * s;
   double body = L.window.h;
   if (p.colorbar) {
-    const double bar_h = std::clamp(0.6 * L.window.h - g.legend_h - gap - cb_label_h, min_bar, 360 * s);
-    body = std::max(body, g.legend_h + gap + cb_label_h + bar_h + 0.5 * cap);
-    g.bar = Rect{0, L.window.y + g.legend_h + gap + cb_label_h, 16 * s, bar_h};
+    const double bar_h = std::clamp(0.6 * L.window.h - above_bar - gap - cb_label_h, min_bar, 360 * s);
+    body = std::max(body, above_bar + gap + cb_label_h + bar_h + 0.5 * cap);
+    g.bar = Rect{0, L.window.y + above_bar + gap + cb_label_h, 16 * s, bar_h};
   } else {
-    body = std::max(body, g.legend_h);
+    body = std::max(body, above_bar);
   }
   g.side_x = L.window.right() + 18 * s;
   g.bar.x = g.side_x;
@@ -269,6 +328,36 @@ void draw_side(cairo_t* cr, const FieldPicture& p, const Geometry& g) {
       draw_text(cr, p.legend[k].label, x + 8 * s + sw + 7 * s, cy, 0, 0.5);
     }
   }
+  if (!p.line_keys.empty()) {
+    const double x = g.side_x, y = g.L.window.y + g.keys_y;
+    double w = 0;
+    for (const auto& k : p.line_keys) w = std::max(w, text_width(cr, k.label));
+    w += 2 * 8 * s + g.key_sample + 7 * s;
+    cairo_rectangle(cr, x + 0.5, y + 0.5, w, g.keys_h);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_fill_preserve(cr);
+    set_color(cr, rgb(0xc8c8c8));
+    cairo_set_line_width(cr, 1.0);
+    cairo_stroke(cr);
+    double widest = 0;
+    for (const auto& k : p.line_keys) widest = std::max(widest, k.width_px);
+    const double row = std::max(g.row_h, widest + 6 * s);
+    for (std::size_t i = 0; i < p.line_keys.size(); ++i) {
+      const LineKey& k = p.line_keys[i];
+      const double cy = y + 6 * s + (i + 0.5) * row;
+      // A length key is drawn at the picture's scale, centred in the sample box.
+      const double len = k.length > 0 ? std::min(g.key_sample, k.length * g.L.scale) : g.key_sample;
+      const double x0 = x + 8 * s + 0.5 * (g.key_sample - len);
+      set_color(cr, k.color);
+      cairo_set_line_width(cr, k.width_px);
+      cairo_set_line_cap(cr, k.length > 0 ? CAIRO_LINE_CAP_BUTT : CAIRO_LINE_CAP_ROUND);
+      cairo_move_to(cr, x0, cy);
+      cairo_line_to(cr, x0 + len, cy);
+      cairo_stroke(cr);
+      set_color(cr, kInk);
+      draw_text(cr, k.label, x + 8 * s + g.key_sample + 7 * s, cy, 0, 0.5);
+    }
+  }
   if (p.colorbar) {
     const ColorBar& cb = *p.colorbar;
     const Rect& b = g.bar;
@@ -329,10 +418,14 @@ void draw_geometry(cairo_t* cr, const FieldPicture& p, const Geometry& g, double
   cairo_rectangle(cr, L.window.x - 0.5, L.window.y - 0.5, L.window.w + 1, L.window.h + 1);
   cairo_stroke(cr);
 
-  if (!p.title.empty()) {
-    set_font(cr, g.title_font, true);
+  if (!g.title_lines.empty()) {
+    set_font(cr, g.title_size, true);
     set_color(cr, kInk);
-    draw_text(cr, p.title, L.window.x + 0.5 * L.window.w, L.window.y - 12 * g.s, 0.5, 1);
+    const double cap = cap_height(cr);
+    const std::size_t n = g.title_lines.size();
+    for (std::size_t k = 0; k < n; ++k)
+      draw_text(cr, g.title_lines[k], 0.5 * L.width, L.window.y - 12 * g.s - 1.6 * cap * static_cast<double>(n - 1 - k),
+                0.5, 1);
   }
   draw_scale_bar(cr, p, g);
   draw_side(cr, p, g);
@@ -351,15 +444,17 @@ void draw_field(cairo_t* cr, const FieldPicture& picture, double x, double y, in
   draw_geometry(cr, picture, make_geometry(cr, picture, width_px), x, y);
 }
 
-void write_field_png(const FieldPicture& picture, const std::string& path, int width_px) {
+void write_field(const FieldPicture& picture, const std::string& path, ImageFormat format, int width_px) {
   const FieldLayout L = field_layout(picture, width_px);
-  Canvas canvas(L.width, L.height);
-  draw_field(canvas.cr(), picture, 0, 0, width_px);
-  canvas.write_png(path);
+  write_image(L.width, L.height, format, path, [&](cairo_t* cr) { draw_field(cr, picture, 0, 0, width_px); });
 }
 
-void write_field_grid_png(const std::vector<FieldPicture>& pictures, int columns, const std::string& title,
-                          const std::string& path, int panel_width_px) {
+void write_field_png(const FieldPicture& picture, const std::string& path, int width_px) {
+  write_field(picture, path, ImageFormat::png, width_px);
+}
+
+void write_field_grid(const std::vector<FieldPicture>& pictures, int columns, const std::string& title,
+                      const std::string& path, ImageFormat format, int panel_width_px) {
   if (columns < 1) throw std::runtime_error("plot: a picture grid needs at least one column ('" + path + "')");
   if (panel_width_px <= 0) throw std::runtime_error("plot: panel width must be positive ('" + path + "')");
   const int n = static_cast<int>(pictures.size());
@@ -376,19 +471,25 @@ void write_field_grid_png(const std::vector<FieldPicture>& pictures, int columns
   const int title_h = title.empty() ? 0 : static_cast<int>(std::ceil(2.4 * title_font));
   int height = title_h;
   for (int h : row_h) height += h;
-  Canvas canvas(cols * panel_width_px, height);
-  cairo_t* cr = canvas.cr();
-  int y = title_h;
-  for (int k = 0; k < n; ++k) {
-    if (k > 0 && k % cols == 0) y += row_h[static_cast<std::size_t>(k / cols - 1)];
-    draw_field(cr, pictures[static_cast<std::size_t>(k)], (k % cols) * panel_width_px, y, panel_width_px);
-  }
-  if (!title.empty()) {
-    set_font(cr, title_font, true);
-    set_color(cr, kInk);
-    draw_text(cr, title, 0.5 * canvas.width(), 0.55 * title_h, 0.5, 0.5);
-  }
-  canvas.write_png(path);
+  const int width = cols * panel_width_px;
+  write_image(width, height, format, path, [&](cairo_t* cr) {
+    int y = title_h;
+    for (int k = 0; k < n; ++k) {
+      if (k > 0 && k % cols == 0) y += row_h[static_cast<std::size_t>(k / cols - 1)];
+      draw_field(cr, pictures[static_cast<std::size_t>(k)], (k % cols) * panel_width_px, y, panel_width_px);
+    }
+    if (!title.empty()) {
+      set_font(cr, title_font, true);
+      fit_font(cr, title, 0.96 * width, 0.6 * title_font);
+      set_color(cr, kInk);
+      draw_text(cr, title, 0.5 * width, 0.55 * title_h, 0.5, 0.5);
+    }
+  });
+}
+
+void write_field_grid_png(const std::vector<FieldPicture>& pictures, int columns, const std::string& title,
+                          const std::string& path, int panel_width_px) {
+  write_field_grid(pictures, columns, title, path, ImageFormat::png, panel_width_px);
 }
 
 ScaleBar nice_scale_bar(double max_length) {

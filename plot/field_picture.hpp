@@ -34,6 +34,15 @@ struct LegendEntry {
   Color color;
 };
 
+// A sample line in the side column that says what a line's width or length stands for (the
+// force of a force chain, the stress of a principal stress segment).
+struct LineKey {
+  std::string label;
+  Color color;
+  double width_px = 1.0;
+  double length = 0;  // world units (m): drawn at the picture's scale; 0: a short sample line
+};
+
 struct ColorBar {
   std::string label;
   double min = 0, max = 1;
@@ -48,6 +57,7 @@ struct FieldPicture {
   std::vector<Segment> segments;
   std::vector<Marker> markers;
   std::vector<LegendEntry> legend;   // listed on the right, above the colorbar
+  std::vector<LineKey> line_keys;    // below the legend
   std::optional<ColorBar> colorbar;  // viridis, on the right
 };
 
@@ -72,6 +82,11 @@ void write_field_png(const FieldPicture& picture, const std::string& path, int w
 // and a row is as tall as its tallest panel. Throws also for columns < 1.
 void write_field_grid_png(const std::vector<FieldPicture>& pictures, int columns, const std::string& title,
                           const std::string& path, int panel_width_px = 800);
+
+// The same in any of the image formats (PNG, PDF, SVG), whatever the path's extension.
+void write_field(const FieldPicture& picture, const std::string& path, ImageFormat format, int width_px = 1200);
+void write_field_grid(const std::vector<FieldPicture>& pictures, int columns, const std::string& title,
+                      const std::string& path, ImageFormat format, int panel_width_px = 800);
 
 // Draws the picture with its top-left corner at (x, y) of an existing context.
 void draw_field(cairo_t* cr, const FieldPicture& picture, double x, double y, int width_px);

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -264,10 +265,12 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   add_db(exp);
   add_format(exp);
 
-  std::string out_dir = "results/figures";
-  auto* plt = app.add_subcommand("plot", "the charts behind Figs 4 and 5, failures and CST ratio against alpha");
+  std::string out_dir = "results/figures", image_formats = "png";
+  auto* plt = app.add_subcommand(
+      "plot", "the charts behind Figs 4 and 5, failures and CST ratio against alpha, Figs 6-9 across alpha");
   plt->add_option("--campaign", campaign_name, "campaign name (default: all)");
   plt->add_option("--out", out_dir, "output directory")->capture_default_str();
+  plt->add_option("--format", image_formats, "image formats, comma separated: png, pdf, svg")->capture_default_str();
   add_db(plt);
 
   std::string scale;
@@ -331,6 +334,11 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
       PlotOptions o;
       if (!campaign_name.empty()) o.campaign = campaign_name;
       o.out_dir = out_dir;
+      try {
+        o.formats = plot::image_formats(image_formats);
+      } catch (const std::invalid_argument& e) {
+        throw InputError(std::string("--format ") + image_formats + ": " + e.what());
+      }
       const PlotOutput p = write_study_plots(db, o);
       for (std::size_t g = 0; g < p.groups.size(); ++g)
         if (!p.groups[g].label.empty())
@@ -339,12 +347,27 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
       if (p.field_pictures.empty()) {
         out << "field pictures (Figs 6-9): none recorded (sweep with --fields)\n";
       } else {
-        out << "field pictures (Figs 6-9), written by the engine:\n";
-        for (const auto& f : p.field_pictures) {
+        // One line per run: its folder and how many files of each kind (`study show RUN_ID`
+        // lists them one by one), and the files that are missing.
+        out << "field snapshots (Figs 6-9, ParaView), written by the engine:\n";
+        for (std::size_t k = 0; k < p.field_pictures.size();) {
+          const FieldPicture& first = p.field_pictures[k];
+          std::map<std::string, int> kinds;
+          std::vector<std::string> missing;
+          std::filesystem::path folder = std::filesystem::path(first.path).parent_path();
+          for (; k < p.field_pictures.size() && p.field_pictures[k].run_id == first.run_id; ++k) {
+            const FieldPicture& f = p.field_pictures[k];
+            ++kinds[f.kind];
+            if (!f.exists) missing.push_back(f.path);
+            if (std::filesystem::path(f.path).parent_path() != folder) folder.clear();
+          }
+          std::string counts;
+          for (const auto& [kind, n] : kinds) counts += (counts.empty() ? "" : ", ") + std::to_string(n) + " " + kind;
           char buf[96];
-          std::snprintf(buf, sizeof buf, "  run %lld alpha=%g%% seed=%lld %s: ", static_cast<long long>(f.run_id),
-                        f.alpha, static_cast<long long>(f.seed), f.kind.c_str());
-          out << buf << f.path << (f.exists ? "" : " (missing)") << "\n";
+          std::snprintf(buf, sizeof buf, "  run %lld alpha=%g%% seed=%lld: ", static_cast<long long>(first.run_id),
+                        first.alpha, static_cast<long long>(first.seed));
+          out << buf << counts << (folder.empty() ? "" : " in " + folder.string() + "/") << "\n";
+          for (const auto& m : missing) out << "    missing: " << m << "\n";
         }
       }
     }

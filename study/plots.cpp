@@ -6,10 +6,12 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <tuple>
 #include <stdexcept>
 
 #include "common/errors.hpp"
 #include "plot/chart.hpp"
+#include "plot/montage.hpp"
 
 namespace dem::study {
 
@@ -105,10 +107,60 @@ std::string title_with(const std::string& title, const Group& g) {
 }
 
 const plot::Color kStress = plot::rgb(0x000000);
-const plot::Color kTensile = plot::rgb(0xE69F00);
-const plot::Color kCompressive = plot::rgb(0x009E73);
-const plot::Color kTst = plot::rgb(0xD55E00);  // red, as the paper's Fig. 9
-const plot::Color kCst = plot::rgb(0x0072B2);  // blue
+const plot::Color kTensile = plot::failure_colors::tensile;
+const plot::Color kCompressive = plot::failure_colors::compressive;
+const plot::Color kTst = plot::failure_colors::tst;  // red, as the paper's Fig. 9
+const plot::Color kCst = plot::failure_colors::cst;  // blue
+
+// A run's curves: name -> (x in mm, y).
+using Curves = std::map<std::string, std::pair<std::vector<double>, std::vector<double>>>;
+
+// y(x) by linear interpolation inside [x.front(), x.back()], the last value past the end (a run
+// stops once its stress has settled at the residual: its stress and failure counts stay there),
+// NaN before the start.
+double at(const std::vector<double>& xs, const std::vector<double>& ys, double x) {
+  if (xs.empty() || x < xs.front()) return std::nan("");
+  if (x >= xs.back()) return ys.back();
+  const auto it = std::lower_bound(xs.begin(), xs.end(), x);
+  const std::size_t j = static_cast<std::size_t>(it - xs.begin());
+  if (j == 0) return ys[0];
+  const double x0 = xs[j - 1], x1 = xs[j];
+  return x1 > x0 ? ys[j - 1] + (ys[j] - ys[j - 1]) * (x - x0) / (x1 - x0) : ys[j];
+}
+
+// Mean, min and max over the runs at each x of a common grid up to the longest run (a run that
+// stopped earlier counts with its last values).
+struct Band {
+  std::vector<double> x, mean, low, high;
+};
+Band seed_band(const std::vector<Curves>& runs, const std::string& name, double scale) {
+  double x_max = 0;
+  for (const auto& c : runs)
+    if (auto it = c.find(name); it != c.end() && !it->second.first.empty()) x_max = std::max(x_max, it->second.first.back());
+  Band b;
+  if (!(x_max > 0)) return b;
+  const int n = 400;
+  for (int k = 0; k <= n; ++k) {
+    const double x = x_max * k / n;
+    double sum = 0, lo = INFINITY, hi = -INFINITY;
+    int count = 0;
+    for (const auto& c : runs) {
+      auto it = c.find(name);
+      if (it == c.end()) continue;
+      const double y = at(it->second.first, it->second.second, x) * scale;
+      if (!std::isfinite(y)) continue;
+      sum += y;
+      lo = std::min(lo, y);
+      hi = std::max(hi, y);
+      ++count;
+    }
+    b.x.push_back(x);
+    b.mean.push_back(count > 0 ? sum / count : std::nan(""));
+    b.low.push_back(count > 0 ? lo : std::nan(""));
+    b.high.push_back(count > 0 ? hi : std::nan(""));
+  }
+  return b;
+}
 
 }  // namespace
 
@@ -172,34 +224,58 @@ PlotOutput write_study_plots(const store::ResultsDb& db, const PlotOptions& opti
   }
 
   namespace fs = std::filesystem;
+  // Artifacts are stored relative to the database's folder (runs/lab_record.hpp), so a moved
+  // results folder still finds them.
+  const auto resolve = [&](const std::string& stored) {
+    const fs::path p = stored;
+    return (p.is_relative() ? fs::path(db.path()).parent_path() / p : p).lexically_normal();
+  };
   fs::create_directories(options.out_dir);
   PlotOutput out;
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
     const Group& g = groups[gi];
     out.groups.push_back({g.label, g.runs.size()});
     const std::string suffix = groups.size() > 1 ? "_" + std::to_string(gi + 1) : "";
-    const auto path = [&](const std::string& stem) { return (fs::path(options.out_dir) / (stem + suffix + ".png")).string(); };
-
-    // Fig. 4: one panel per alpha, the run with the lowest seed.
-    std::map<double, const RunRow*> first;
-    for (const auto& r : g.runs)
-      if (!first.count(r.alpha) || r.seed < first[r.alpha]->seed) first[r.alpha] = &r;
-    std::vector<plot::Chart> panels;
-    char letter = 'a';
-    for (const auto& [alpha, r] : first) {
-      const auto s = db.query(
-          "SELECT name, x, y FROM series WHERE run_id = ?1 AND name IN ('shear_stress', 'failures_tensile', "
-          "'failures_compressive', 'failures_tst', 'failures_cst') ORDER BY name, idx",
-          {r->run_id});
-      std::map<std::string, plot::Series> series;
-      for (const auto& row : s.rows) {
-        plot::Series& ps = series[row[0].get<std::string>()];
-        ps.x.push_back(number(row[1]) * 1e3);
-        ps.y.push_back(number(row[2]));
+    const auto path = [&](const std::string& stem, plot::ImageFormat f) {
+      return (fs::path(options.out_dir) / (stem + suffix + "." + plot::to_string(f))).string();
+    };
+    const auto write_all = [&](const plot::Chart& chart, const std::string& stem) {
+      for (const auto f : options.formats) {
+        plot::write_chart(chart, path(stem, f), f);
+        out.written.push_back(path(stem, f));
       }
+    };
+
+    // Fig. 4: one panel per alpha, the mean over its seeds (the stress with its min-max band).
+    std::map<double, std::vector<const RunRow*>> by_alpha_runs;
+    for (const auto& r : g.runs) by_alpha_runs[r.alpha].push_back(&r);
+    std::vector<plot::Chart> panels;
+    std::vector<std::string> panel_runs;  // which runs each panel shows
+    char letter = 'a';
+    for (const auto& [alpha, rs] : by_alpha_runs) {
+      std::vector<Curves> curves;
+      std::vector<std::int64_t> seeds;
+      for (const RunRow* r : rs) {
+        const auto s = db.query(
+            "SELECT name, x, y FROM series WHERE run_id = ?1 AND name IN ('shear_stress', 'failures_tensile', "
+            "'failures_compressive', 'failures_tst', 'failures_cst') ORDER BY name, idx",
+            {r->run_id});
+        Curves c;
+        for (const auto& row : s.rows) {
+          auto& [xs, ys] = c[row[0].get<std::string>()];
+          xs.push_back(number(row[1]) * 1e3);
+          ys.push_back(number(row[2]));
+        }
+        curves.push_back(std::move(c));
+        seeds.push_back(r->seed);
+      }
+      std::sort(seeds.begin(), seeds.end());
       plot::Chart c;
-      c.title = std::string("(") + letter++ + ") alpha = " + number_text(alpha) + " % (run " + std::to_string(r->run_id) +
-                ", seed " + std::to_string(r->seed) + ")";
+      const std::string runs_text = rs.size() == 1 ? "run " + std::to_string(rs.front()->run_id) + ", seed " +
+                                                         std::to_string(rs.front()->seed)
+                                                   : std::to_string(rs.size()) + " seeds: mean, band min-max";
+      c.title = std::string("(") + letter++ + ") alpha = " + number_text(alpha) + " % (" + runs_text + ")";
+      panel_runs.push_back(runs_text);
       c.x.label = "shear displacement (mm)";
       c.y.label = "shear stress (MPa)";
       c.y2.label = "cumulative bond failures";
@@ -211,17 +287,25 @@ PlotOutput write_study_plots(const store::ResultsDb& db, const PlotOptions& opti
           {"failures_cst", {"CST", kCst}},
           {"failures_tensile", {"tensile", kTensile}},
           {"failures_compressive", {"compressive", kCompressive}}};
-      if (series.count("shear_stress")) {
-        plot::Series st = series["shear_stress"];
-        for (double& y : st.y) y *= 1e-6;
+      if (const Band b = seed_band(curves, "shear_stress", 1e-6); !b.x.empty()) {
+        plot::Series st;
+        st.x = b.x;
+        st.y = b.mean;
+        if (rs.size() > 1) {
+          st.band_low = b.low;
+          st.band_high = b.high;
+        }
         st.label = "shear stress";
         st.color = kStress;
         st.width = 2.0;
         c.series.push_back(st);
       }
       for (const auto& [name, look] : failures) {
-        if (!series.count(name)) continue;
-        plot::Series fs_ = series[name];
+        const Band b = seed_band(curves, name, 1.0);
+        if (b.x.empty()) continue;
+        plot::Series fs_;
+        fs_.x = b.x;
+        fs_.y = b.mean;
         fs_.label = look.first;
         fs_.color = look.second;
         fs_.right_axis = true;
@@ -230,18 +314,20 @@ PlotOutput write_study_plots(const store::ResultsDb& db, const PlotOptions& opti
       }
       panels.push_back(c);
     }
-    const std::string fig4 = path("fig4_shear_stress_failures");
-    if (panels.size() == 1) {
-      panels[0].title = title_with("Fig. 4: alpha = " + number_text(first.begin()->first) + " %", g) + ", run " +
-                        std::to_string(first.begin()->second->run_id) + ", seed " +
-                        std::to_string(first.begin()->second->seed);
-      plot::write_chart_png(panels[0], fig4);
-    } else {
-      plot::write_chart_grid_png(panels, 2,
-                                 title_with("Fig. 4: shear stress and bond failures against shear displacement", g),
-                                 fig4);
+    const std::string fig4 = "fig4_shear_stress_failures";
+    const std::string fig4_title =
+        title_with("Fig. 4: shear stress and bond failures against shear displacement", g);
+    for (const auto f : options.formats) {
+      if (panels.size() == 1) {
+        plot::Chart one = panels[0];
+        one.title = title_with("Fig. 4: alpha = " + number_text(by_alpha_runs.begin()->first) + " %", g) + " (" +
+                    panel_runs[0] + ")";
+        plot::write_chart(one, path(fig4, f), f);
+      } else {
+        plot::write_chart_grid(panels, 2, fig4_title, path(fig4, f), f);
+      }
+      out.written.push_back(path(fig4, f));
     }
-    out.written.push_back(fig4);
 
     // Against alpha: a margin so that the points at alpha = 0 are not on the frame.
     double alpha_max = 0;
@@ -263,9 +349,7 @@ PlotOutput write_study_plots(const store::ResultsDb& db, const PlotOptions& opti
     f5.series.push_back(by_alpha(g, "crack_init_stress", "crack initiation stress", 1e-6, plot::palette(1)));
     f5.series.push_back(by_alpha(g, "residual_stress", "residual shear stress", 1e-6, plot::palette(2)));
     f5.series.back().dashed = true;
-    const std::string fig5 = path("fig5_strength_vs_alpha");
-    plot::write_chart_png(f5, fig5);
-    out.written.push_back(fig5);
+    write_all(f5, "fig5_strength_vs_alpha");
 
     // Failure counts by type against alpha.
     plot::Chart fc;
@@ -279,9 +363,7 @@ PlotOutput write_study_plots(const store::ResultsDb& db, const PlotOptions& opti
     fc.series.push_back(by_alpha(g, "failures_compressive", "compressive", 1, kCompressive));
     fc.series.push_back(by_alpha(g, "failures_total", "total", 1, kStress));
     fc.series.back().dashed = true;
-    const std::string fcp = path("failures_vs_alpha");
-    plot::write_chart_png(fc, fcp);
-    out.written.push_back(fcp);
+    write_all(fc, "failures_vs_alpha");
 
     // CST ratio against alpha.
     plot::Chart cr;
@@ -291,9 +373,44 @@ PlotOutput write_study_plots(const store::ResultsDb& db, const PlotOptions& opti
     cr.y.min = 0;
     cr.series.push_back(by_alpha(g, "cst_ratio", "CST ratio", 1, kCst));
     cr.legend = false;
-    const std::string crp = path("cst_ratio_vs_alpha");
-    plot::write_chart_png(cr, crp);
-    out.written.push_back(crp);
+    write_all(cr, "cst_ratio_vs_alpha");
+
+    // Figs. 6-9: the engine's end-of-test picture of one field side by side across alpha (the
+    // lowest seed of each alpha), where the runs wrote them (sweep --fields).
+    std::map<double, const RunRow*> lowest;
+    for (const auto& r : g.runs)
+      if (!lowest.count(r.alpha) || r.seed < lowest[r.alpha]->seed) lowest[r.alpha] = &r;
+    std::map<std::int64_t, std::vector<fs::path>> files;  // run -> its artifacts
+    for (const auto& [alpha, r] : lowest)
+      for (const auto& row : db.query("SELECT path FROM artifacts WHERE run_id = ?1", {r->run_id}).rows)
+        files[r->run_id].push_back(resolve(row[0].get<std::string>()));
+    const std::tuple<const char*, const char*, const char*> fields[] = {
+        {"fig6_force_chains", "force_chains", "Fig. 6: force chains"},
+        {"fig7_principal_stress", "principal_stress", "Fig. 7: principal stresses"},
+        {"fig8_bonds", "bonds", "Fig. 8: intact and broken bonds"},
+        {"fig9_breakages", "breakages", "Fig. 9: bond breakages by type"}};
+    for (const auto& [stem, name, title] : fields) {
+      std::vector<plot::MontagePanel> montage;
+      char panel = 'a';
+      for (const auto& [alpha, r] : lowest) {
+        const std::string file = std::string("end_") + name + ".png";
+        for (const fs::path& f : files[r->run_id]) {
+          std::error_code ec;
+          if (f.filename() != file || !fs::exists(f, ec)) continue;
+          montage.push_back({std::string("(") + panel++ + ") alpha = " + number_text(alpha) + " % (run " +
+                                 std::to_string(r->run_id) + ", seed " + std::to_string(r->seed) + ")",
+                             f.string()});
+          break;
+        }
+      }
+      if (montage.empty()) continue;
+      const int columns = montage.size() <= 3 ? static_cast<int>(montage.size()) : 2;
+      for (const auto f : options.formats) {
+        plot::write_montage(montage, columns, title_with(std::string(title) + " at the end of the test", g), path(stem, f),
+                            f);
+        out.written.push_back(path(stem, f));
+      }
+    }
   }
 
   // The engine's field pictures (Figs. 6-9) of the same runs.
@@ -312,8 +429,7 @@ PlotOutput write_study_plots(const store::ResultsDb& db, const PlotOptions& opti
     f.kind = row[4].get<std::string>();
     // Stored relative to the database's folder (runs/lab_record.hpp), so a moved results folder
     // still finds them.
-    const fs::path stored = row[5].get<std::string>();
-    f.path = (stored.is_relative() ? fs::path(db.path()).parent_path() / stored : stored).lexically_normal().string();
+    f.path = resolve(row[5].get<std::string>()).string();
     std::error_code ec;
     f.exists = fs::exists(f.path, ec);
     out.field_pictures.push_back(f);

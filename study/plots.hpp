@@ -1,9 +1,13 @@
 #pragma once
 // The charts behind the paper's section 4, from the complete direct shear runs of the
 // database: Fig. 4 (shear stress and cumulative bond failures by type against the shear
-// displacement, one panel per alpha), Fig. 5 (crack initiation and peak shear stress against
-// alpha, seed spread as error bars), the failure counts by type and the CST ratio against alpha.
-// The field pictures of Figs. 6-9 are per-run artifacts written by the engine; they are listed.
+// displacement, one panel per alpha: the mean over the seeds, the stress with its min-max band),
+// Fig. 5 (crack initiation and peak shear stress against alpha, seed spread as error bars), the
+// failure counts by type and the CST ratio against alpha; in PNG, PDF and/or SVG. The field
+// pictures of Figs. 6-9 are per-run artifacts written by the engine (sweep --fields): they are
+// listed, and the end-of-test picture of each field is set side by side across alpha (the
+// lowest seed of each alpha) as fig6_force_chains, fig7_principal_stress, fig8_bonds and
+// fig9_breakages.
 //
 // Runs that differ in anything but alpha and seed (normal stress, scale, another swept field,
 // another campaign) form separate groups: one set of files per group, suffixed _2, _3, ...
@@ -11,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "plot/canvas.hpp"
 #include "store/results_db.hpp"
 
 namespace dem::study {
@@ -18,6 +23,7 @@ namespace dem::study {
 struct PlotOptions {
   std::optional<std::string> campaign;  // campaign name; all campaigns if unset
   std::string out_dir = "results/figures";
+  std::vector<plot::ImageFormat> formats = {plot::ImageFormat::png};  // every figure in each
 };
 
 struct FieldPicture {
@@ -34,7 +40,7 @@ struct PlotGroup {
 };
 
 struct PlotOutput {
-  std::vector<std::string> written;  // PNG paths
+  std::vector<std::string> written;  // figure paths (each figure in each format)
   std::vector<PlotGroup> groups;
   std::vector<FieldPicture> field_pictures;
 };

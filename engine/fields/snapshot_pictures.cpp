@@ -53,15 +53,28 @@ void check(const PictureOptions& o) {
   positive(o.marker_px, "marker_px");
 }
 
+// The particles' extent; with many particles the 0.2 % most outlying ones on each side are left
+// out, so that a few disks flung out of a broken sample do not shrink the sample to a corner.
 Window default_window(const Simulation& sim) {
   const Particles& p = sim.particles();
   const Domain& d = sim.domain();
   Window w{INFINITY, -INFINITY, INFINITY, -INFINITY};
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    w.xmin = std::min(w.xmin, p.x[k] - p.radius[k]);
-    w.xmax = std::max(w.xmax, p.x[k] + p.radius[k]);
-    w.ymin = std::min(w.ymin, p.y[k] - p.radius[k]);
-    w.ymax = std::max(w.ymax, p.y[k] + p.radius[k]);
+  if (p.size() >= 500) {
+    std::vector<double> lo_x, hi_x, lo_y, hi_y;
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      lo_x.push_back(p.x[k] - p.radius[k]);
+      hi_x.push_back(p.x[k] + p.radius[k]);
+      lo_y.push_back(p.y[k] - p.radius[k]);
+      hi_y.push_back(p.y[k] + p.radius[k]);
+    }
+    w = {quantile(lo_x, 0.002), quantile(hi_x, 0.998), quantile(lo_y, 0.002), quantile(hi_y, 0.998)};
+  } else {
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      w.xmin = std::min(w.xmin, p.x[k] - p.radius[k]);
+      w.xmax = std::max(w.xmax, p.x[k] + p.radius[k]);
+      w.ymin = std::min(w.ymin, p.y[k] - p.radius[k]);
+      w.ymax = std::max(w.ymax, p.y[k] + p.radius[k]);
+    }
   }
   if (d.periodic_x) w.xmin = d.xlo, w.xmax = d.xhi;
   if (d.periodic_y) w.ymin = d.ylo, w.ymax = d.yhi;
@@ -130,6 +143,13 @@ void force_chains(const Simulation& sim, const std::vector<ContactSnapshot>& con
                " contacts, max |Fn| " + fmt(fmax) + " N)";
   pic.legend.push_back({"compression", pc::compression});
   if (tensile > 0) pic.legend.push_back({"tension", pc::tension});
+  // What the widths mean: the widest line, and lines at a half and a quarter of its force.
+  if (fmax > 0)
+    for (double share : {1.0, 0.5, 0.25}) {
+      const int level = std::clamp(static_cast<int>(std::ceil(kWidthLevels * share)), 1, kWidthLevels);
+      pic.line_keys.push_back({"|Fn| = " + fmt(share * fmax) + " N",  pc::compression,
+                               std::max(o.min_force_width_px, o.max_force_width_px * level / kWidthLevels), 0.0});
+    }
 }
 
 void principal_stresses(const Simulation& sim, const std::vector<ContactSnapshot>& contacts, const PictureOptions& o,
@@ -178,6 +198,11 @@ void principal_stresses(const Simulation& sim, const std::vector<ContactSnapshot
   pic.title += " (" + std::to_string(drawn) + " particles, reference " + fmt(reference) + " Pa)";
   pic.legend.push_back({"compression", pc::stress_compression});
   if (any_tension) pic.legend.push_back({"tension", pc::stress_tension});
+  // The magnitude scale: a segment's length for the reference stress and half of it.
+  if (reference > 0)
+    for (double share : {1.0, 0.5})
+      pic.line_keys.push_back({"|σ| = " + fmt(share * reference * 1e-6) + " MPa", pc::stress_compression,
+                               o.stress_width_px * 1.5, share * reference * unit});
 }
 
 // Intact bonds from the contacts; broken bonds from the failure events, since a bond that
@@ -236,6 +261,7 @@ void breakages(const Simulation& sim, const PictureOptions& o, FieldPicture& pic
 void scale_pixel_sizes(FieldPicture& picture, double factor) {
   for (Segment& s : picture.segments) s.width_px *= factor;
   for (plot::Marker& m : picture.markers) m.size_px *= factor;
+  for (plot::LineKey& k : picture.line_keys) k.width_px *= factor;
 }
 
 SnapshotPictures snapshot_pictures(const Simulation& sim, const PictureOptions& o) {

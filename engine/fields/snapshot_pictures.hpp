@@ -1,14 +1,14 @@
 #pragma once
 // PNG pictures of a simulation state in the manner of the paper's Figs 6 to 9 (section 4):
 //   (a) force chains: a line between the centres of each contact, width proportional to
-//       |F_n|, compression dark, tension (bonds only) red;
+//       |F_n|, compression dark, tension (bonds only) red; a key of three widths and their forces;
 //   (b) principal stress vectors: per particle, a cross of two segments along the principal
 //       axes of its average stress (particle_stress.hpp), lengths proportional to the principal
-//       values, compression blue, tension red;
+//       values, compression blue, tension red; a key of two lengths and their stresses;
 //   (c) bonds: intact bonds grey, broken bonds (every failure event's pair, between the
 //       particles' current centres) red on top;
-//   (d) breakages: a dot at every bond failure, coloured by type (tensile, compressive, TST red,
-//       CST blue as in the paper's Fig 9), with a legend of counts;
+//   (d) breakages: a dot at every bond failure, coloured by type (TST red and CST blue as in the
+//       paper's Fig 9, tensile pink, compressive green: plot::failure_colors), with a legend of counts;
 // all over the particles drawn faintly, joint particles (ParticleGroup::joint) in a second
 // colour. A combined 2x2 grid shows the four side by side.
 //
@@ -36,9 +36,10 @@ inline constexpr plot::Color stress_compression = plot::rgb(0x1f4e9c);
 inline constexpr plot::Color stress_tension = plot::rgb(0xd62728);
 inline constexpr plot::Color intact_bond = plot::rgb(0x6e6e6e);
 inline constexpr plot::Color broken_bond = plot::rgb(0xd62728);
-// Breakages, indexed by BondFailureType (none, tensile, compressive, tst, cst).
-inline constexpr plot::Color failure[5] = {plot::rgb(0x000000), plot::rgb(0xe69f00), plot::rgb(0x009e73),
-                                           plot::rgb(0xd62728), plot::rgb(0x0b5fd6)};
+// Breakages, indexed by BondFailureType (none, tensile, compressive, tst, cst): the charts' colours.
+inline constexpr plot::Color failure[5] = {plot::rgb(0x000000), plot::failure_colors::tensile,
+                                           plot::failure_colors::compressive, plot::failure_colors::tst,
+                                           plot::failure_colors::cst};
 }  // namespace picture_colors
 
 struct PictureOptions {
@@ -48,7 +49,8 @@ struct PictureOptions {
   bool grid = true;               // write the 2x2 grid
   std::string title;              // put in front of every title (e.g. "alpha = 10%")
   std::optional<Window> window;   // world window (m); unset: the particles' extent (periodic
-                                  // axes: the cell), with a 2% margin
+                                  // axes: the cell), with a 2% margin; from 500 particles on
+                                  // without the 0.2 % most outlying on each side (disks flung out)
   bool draw_particles = true;
 
   // (a) Contacts with |F_n| below this quantile of the non-zero |F_n| are left out (0 draws

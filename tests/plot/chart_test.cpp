@@ -2,6 +2,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "plot/chart.hpp"
 #include "png_reader.hpp"
@@ -235,4 +237,83 @@ TEST_CASE("the legend leaves the top-right corner when it would hide data there"
   CHECK(is_red(img.at(a.x + 0.05 * a.w, top)));
   // The legend's sample line is now in a lower corner.
   CHECK(any_in(img, a.x, a.y + 0.5 * a.h, a.right(), a.bottom() - 4, is_red));
+}
+
+TEST_CASE("when every corner would hide data, the legend goes in a strip below the plot", "[chart][legend]") {
+  TempDir dir;
+  Chart c = unit_chart();
+  c.legend = true;
+  c.x.label = "x";
+  // Lines along the top and the bottom: every corner of the plot area has data.
+  Series top = flat(0.97, red), bottom = flat(0.03, blue);
+  top.label = "top line";
+  bottom.label = "bottom line";
+  c.series = {top, bottom};
+  const Rect inside = chart_plot_area(Chart{c.title, c.x, c.y, c.y2, c.series, false}, 900, 600);
+  const Rect a = chart_plot_area(c, 900, 600);
+  CHECK(a.bottom() < inside.bottom() - 10);  // room made for the strip
+  const std::string path = dir.file("strip.png");
+  write_chart_png(c, path);
+  const Image img = read_png(path);
+  // The plot area holds only the two lines: no legend box, no sample line in the middle rows.
+  CHECK_FALSE(any_in(img, a.x + 2, a.y + 0.03 * a.h + 8, a.right() - 2, a.bottom() - 0.03 * a.h - 8,
+                     [](const Rgb& p) { return !is_white(p) && !(p.r == p.g && p.g == p.b); }));
+  // The legend's sample lines are below the x axis label, in both colours.
+  CHECK(any_in(img, 0, a.bottom() + 30, 900, 600, is_red));
+  CHECK(any_in(img, 0, a.bottom() + 30, 900, 600, is_blue));
+}
+
+TEST_CASE("a title longer than its panel is shrunk to fit, never cut at the edges", "[chart][title]") {
+  TempDir dir;
+  Chart c = unit_chart();
+  c.series.push_back(flat(0.5, red));
+  c.title = "(d) alpha = 20 % (3 seeds: mean, band min-max) with a rather long explanation of what it shows";
+  const std::string path = dir.file("title.png");
+  write_chart_png(c, path, 500, 400);
+  const Image img = read_png(path);
+  const Rect a = chart_plot_area(c, 500, 400);
+  const auto ink = [](const Rgb& p) { return p.r < 120 && p.g < 120 && p.b < 120; };
+  CHECK(any_in(img, 0, 0, 500, a.y - 2, ink));  // the title is there
+  CHECK_FALSE(any_in(img, 0, 0, 6, a.y - 2, ink));  // and clear of both edges
+  CHECK_FALSE(any_in(img, 494, 0, 500, a.y - 2, ink));
+}
+
+TEST_CASE("a band is shaded between its low and high values under the line", "[chart][band]") {
+  TempDir dir;
+  Chart c = unit_chart();
+  Series s = flat(0.5, blue, 2);
+  s.band_low = {0.3, 0.3};
+  s.band_high = {0.7, 0.7};
+  c.series.push_back(s);
+  const std::string path = dir.file("band.png");
+  write_chart_png(c, path);
+  const Image img = read_png(path);
+  const Rect a = chart_plot_area(c, 900, 600);
+  const auto tint = [](const Rgb& p) { return p.b > 200 && p.r < 225 && p.r > 120; };  // light blue
+  CHECK(tint(img.at(a.x + 0.5 * a.w, a.bottom() - 0.6 * a.h)));
+  CHECK(tint(img.at(a.x + 0.5 * a.w, a.bottom() - 0.4 * a.h)));
+  CHECK(is_white(img.at(a.x + 0.5 * a.w + 0.5, a.bottom() - 0.9 * a.h)));
+  CHECK(is_white(img.at(a.x + 0.5 * a.w + 0.5, a.bottom() - 0.1 * a.h)));
+  s.band_high = {0.7};
+  c.series = {s};
+  CHECK_THROWS_WITH(write_chart_png(c, dir.file("bad.png")), Contains("band"));
+}
+
+TEST_CASE("charts are written as PDF and SVG too", "[chart][format]") {
+  TempDir dir;
+  Chart c = unit_chart();
+  c.title = "a chart";
+  c.series.push_back(flat(0.5, red));
+  write_chart(c, dir.file("c.pdf"), ImageFormat::pdf);
+  write_chart_grid({c, c}, 2, "two", dir.file("g.svg"), ImageFormat::svg);
+  std::ifstream pdf(dir.file("c.pdf"), std::ios::binary), svg(dir.file("g.svg"));
+  std::string head(5, '\0');
+  pdf.read(head.data(), 5);
+  CHECK(head == "%PDF-");
+  const std::string text((std::istreambuf_iterator<char>(svg)), std::istreambuf_iterator<char>());
+  CHECK_THAT(text, Contains("<svg") && Contains("width=\"1400"));
+  CHECK(image_formats("png,pdf,svg") == std::vector<ImageFormat>{ImageFormat::png, ImageFormat::pdf, ImageFormat::svg});
+  CHECK_THROWS_WITH(image_formats("png,jpg"), Contains("'jpg'") && Contains("png, pdf, svg"));
+  CHECK_THROWS_WITH(image_formats("png,png"), Contains("twice"));
+  CHECK_THROWS_WITH(image_formats(""), Contains("empty"));
 }

@@ -61,3 +61,17 @@ TEST_CASE("with_alpha changes only the opacity", "[color]") {
   CHECK(c.r == palette(1).r);
   CHECK(c.g == palette(1).g);
 }
+
+TEST_CASE("the failure types are clearly different colours: TST from tensile, CST from compressive", "[color]") {
+  using namespace dem::plot;
+  namespace fc = failure_colors;
+  // CIE76 Delta E: a colour against itself 0, black against white 100.
+  CHECK(color_difference(fc::tst, fc::tst) == 0);
+  CHECK(color_difference(rgb(0x000000), rgb(0xffffff)) == Approx(100).margin(0.01));
+  // Shades of one hue (the former orange and vermillion were 33 apart) would fail these.
+  CHECK(color_difference(fc::tst, fc::tensile) > 45);
+  CHECK(color_difference(fc::cst, fc::compressive) > 45);
+  CHECK(color_difference(fc::tst, fc::cst) > 45);
+  CHECK(color_difference(fc::tensile, fc::compressive) > 45);
+  CHECK(color_difference(rgb(0xD55E00), rgb(0xE69F00)) < 45);
+}

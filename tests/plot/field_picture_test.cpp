@@ -217,3 +217,51 @@ TEST_CASE("30000 disks and 60000 segments of a paper-scale scene are drawn into 
   for (int x = 0; x < img.width; ++x) coloured += is_white(img.at(x, img.height / 2)) ? 0 : 1;
   CHECK(coloured > img.width / 2);
 }
+
+TEST_CASE("a title too long for the picture goes on two lines, clear of the edges", "[field][title]") {
+  TempDir dir;
+  FieldPicture p = unit_window();
+  p.disks.push_back({0.5, 0.5, 0.3, blue, {}});
+  p.title = "alpha = 20%, seed 1, end: force chains (1234 of 5678 contacts, max |Fn| 12.3 N)";
+  const FieldLayout one_line = [&] {
+    FieldPicture q = p;
+    q.title = "short";
+    return field_layout(q, 400);
+  }();
+  const FieldLayout L = field_layout(p, 400);
+  CHECK(L.window.y > one_line.window.y + 10);  // room for a second line
+  const std::string path = dir.file("title.png");
+  write_field_png(p, path, 400);
+  const Image img = read_png(path);
+  const auto ink = [](const Rgb& q) { return q.r < 120 && q.g < 120 && q.b < 120; };
+  CHECK(any_in(img, 0, 0, 400, one_line.window.y - 4, ink));       // the first line
+  CHECK(any_in(img, 0, one_line.window.y, 400, L.window.y - 4, ink));  // the second line
+  CHECK_FALSE(any_in(img, 0, 0, 5, L.window.y - 2, ink));
+  CHECK_FALSE(any_in(img, 395, 0, 400, L.window.y - 2, ink));
+}
+
+TEST_CASE("line keys show a width and a length at the picture's scale in the side column", "[field][key]") {
+  TempDir dir;
+  FieldPicture p = unit_window();
+  p.legend.push_back({"compression", blue});
+  p.line_keys.push_back({"|Fn| = 10 N", red, 6.0, 0.0});
+  p.line_keys.push_back({"|s| = 1 MPa", green, 3.0, 0.1});  // a tenth of the window's width
+  const FieldLayout L = field_layout(p, 600);
+  const std::string path = dir.file("keys.png");
+  write_field_png(p, path, 600);
+  const Image img = read_png(path);
+  // Both keys are right of the window, below the legend.
+  CHECK(any_in(img, L.window.right() + 1, L.window.y, 600, L.window.bottom(), [](const Rgb& q) { return near(q, red); }));
+  int green_left = 100000, green_right = -1, green_row = -1;
+  for (int j = static_cast<int>(L.window.y); j < L.height && green_row < 0; ++j)
+    for (int i = static_cast<int>(L.window.right()) + 1; i < 600; ++i)
+      if (near(img.at(i, j), green, 40)) green_row = j;
+  REQUIRE(green_row >= 0);
+  for (int i = static_cast<int>(L.window.right()) + 1; i < 600; ++i)
+    if (near(img.at(i, green_row + 1), green, 40)) {
+      green_left = std::min(green_left, i);
+      green_right = std::max(green_right, i);
+    }
+  // The length key is 0.1 world units long at the picture's scale (butt caps).
+  CHECK(green_right - green_left + 1 == Approx(0.1 * L.scale).margin(2));
+}

@@ -5,6 +5,7 @@
 
 #include <cairo.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -20,11 +21,13 @@ using study_test::TempDir;
 
 namespace {
 
-void sweep(ResultsDb& db, const std::vector<std::string>& dims, const std::string& field_root = "") {
+void sweep(ResultsDb& db, const std::vector<std::string>& dims, const std::string& field_root = "",
+           bool end_pictures = false) {
   dem::study::SweepRequest r;
   r.dimensions = dem::study::parse_dimensions(dims);
   const auto plan = dem::study::build_plan(dem::study::parse_campaign(study_test::small_campaign_json()), r, "test");
   FakeShear fake;
+  fake.end_pictures = end_pictures;
   dem::study::SweepOptions o;
   o.cores = 2;
   o.field_root = field_root;
@@ -125,11 +128,112 @@ TEST_CASE("study plot lists the engine's field pictures and refuses an empty cam
   const auto r = study_test::cli({"plot", "--db", db_path, "--out", dir.file("figs")});
   REQUIRE(r.code == 0);
   CHECK_THAT(r.out, Contains(dir.file("figs/fig5_strength_vs_alpha.png")));
-  CHECK_THAT(r.out, Contains("field pictures (Figs 6-9)") && Contains("bond_breakage.png") && Contains("final.vtk"));
-  CHECK_THAT(r.out, !Contains("(missing)"));
+  // One line per run: what kinds of files and where (not one line per file).
+  CHECK_THAT(r.out, Contains("field snapshots (Figs 6-9, ParaView)") && Contains("seed=1: 2 png, 1 vtk in "));
+  CHECK_THAT(r.out, !Contains("bond_breakage.png") && !Contains("missing"));
+  // A file gone is named.
+  const auto listed = r.out.find("alpha=10% seed=1: 2 png, 1 vtk in ");
+  REQUIRE(listed != std::string::npos);
+  const std::size_t start = r.out.find(" in ", listed) + 4;
+  const std::string folder = r.out.substr(start, r.out.find('\n', start) - start);
+  std::filesystem::remove(folder + "final.vtk");
+  const auto gone = study_test::cli({"plot", "--db", db_path, "--out", dir.file("figs")});
+  CHECK_THAT(gone.out, Contains("    missing: " + folder + "final.vtk"));
   CHECK(std::filesystem::exists(dir.file("figs/cst_ratio_vs_alpha.png")));
 
   const auto none = study_test::cli({"plot", "--db", db_path, "--campaign", "other", "--out", dir.file("x")});
   CHECK(none.code == 1);
   CHECK_THAT(none.err, Contains("no complete direct shear runs in campaign 'other'"));
+}
+
+TEST_CASE("study plot --format writes every figure as PNG, PDF and SVG, and a bad format exits 2", "[study][plot][cli]") {
+  TempDir dir;
+  const std::string db_path = dir.file("dem.sqlite");
+  {
+    ResultsDb db(db_path);
+    sweep(db, {"alpha=0,10", "seed=1"});
+  }
+  const auto r = study_test::cli({"plot", "--db", db_path, "--out", dir.file("figs"), "--format", "png,pdf,svg"});
+  REQUIRE(r.code == 0);
+  for (const char* stem : {"fig4_shear_stress_failures", "fig5_strength_vs_alpha", "failures_vs_alpha", "cst_ratio_vs_alpha"})
+    for (const char* ext : {".png", ".pdf", ".svg"}) {
+      const std::string p = dir.file(std::string("figs/") + stem + ext);
+      INFO(p);
+      CHECK(std::filesystem::exists(p));
+      CHECK_THAT(r.out, Contains(p));
+    }
+  std::ifstream pdf(dir.file("figs/fig5_strength_vs_alpha.pdf"), std::ios::binary);
+  std::string head(5, '\0');
+  pdf.read(head.data(), 5);
+  CHECK(head == "%PDF-");
+  const auto bad = study_test::cli({"plot", "--db", db_path, "--out", dir.file("x"), "--format", "png,jpeg"});
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.err, Contains("--format png,jpeg") && Contains("'jpeg'") && Contains("png, pdf, svg"));
+  CHECK_FALSE(std::filesystem::exists(dir.file("x")));
+}
+
+TEST_CASE("Figs 6-9 montages set one field's end picture side by side across alpha, lowest seed each",
+          "[study][plot][montage]") {
+  TempDir dir;
+  ResultsDb db(dir.file("dem.sqlite"));
+  sweep(db, {"alpha=0,5,10,20", "seed=1,2"}, dir.file("fields"), true);
+  dem::study::PlotOptions o;
+  o.out_dir = dir.file("figures");
+  const auto out = dem::study::write_study_plots(db, o);
+  const std::string fig9 = dir.file("figures/fig9_breakages.png");
+  const std::string fig6 = dir.file("figures/fig6_force_chains.png");
+  CHECK(std::find(out.written.begin(), out.written.end(), fig9) != out.written.end());
+  CHECK(std::find(out.written.begin(), out.written.end(), fig6) != out.written.end());
+  // No principal stress or bond pictures were written by these runs: no montage of them.
+  CHECK_FALSE(std::filesystem::exists(dir.file("figures/fig7_principal_stress.png")));
+  // 2 x 2 panels of 800 px; each panel's picture is the grey of its alpha, in order.
+  cairo_surface_t* s = cairo_image_surface_create_from_png(fig9.c_str());
+  REQUIRE(cairo_surface_status(s) == CAIRO_STATUS_SUCCESS);
+  const int w = cairo_image_surface_get_width(s), h = cairo_image_surface_get_height(s);
+  CHECK(w == 1600);
+  const unsigned char* data = cairo_image_surface_get_data(s);
+  const int stride = cairo_image_surface_get_stride(s);
+  const auto grey_at = [&](int x, int y) { return static_cast<int>(data[static_cast<std::size_t>(y) * stride + 4 * x]); };
+  const double alphas[4] = {0, 5, 10, 20};
+  for (int k = 0; k < 4; ++k) {
+    const int x = (k % 2) * 800 + 400;
+    // Scan the panel's centre column for the picture's grey (the caption and title are ink on white).
+    bool found = false;
+    for (int y = (k / 2) * h / 2; y < (k / 2 + 1) * h / 2 && !found; ++y)
+      found = std::abs(grey_at(x, y) - static_cast<int>(10 * alphas[k])) <= 1;
+    INFO("alpha " << alphas[k]);
+    CHECK(found);
+  }
+  cairo_surface_destroy(s);
+}
+
+TEST_CASE("Fig. 4 shows the mean over the seeds with a min-max band, not one seed", "[study][plot]") {
+  TempDir dir;
+  ResultsDb db(dir.file("dem.sqlite"));
+  sweep(db, {"alpha=10", "seed=1,6"});  // the fake's peaks 5 % apart
+  dem::study::PlotOptions o;
+  o.out_dir = dir.file("two");
+  const auto two = dem::study::write_study_plots(db, o);
+  TempDir single;
+  ResultsDb db1(single.file("dem.sqlite"));
+  sweep(db1, {"alpha=10", "seed=1"});
+  o.out_dir = single.file("one");
+  const auto one = dem::study::write_study_plots(db1, o);
+  // The band: tinted grey pixels (the stress colour at 22 % opacity) that one seed does not have.
+  const auto band_pixels = [](const std::string& path) {
+    cairo_surface_t* s = cairo_image_surface_create_from_png(path.c_str());
+    REQUIRE(cairo_surface_status(s) == CAIRO_STATUS_SUCCESS);
+    const int w = cairo_image_surface_get_width(s), h = cairo_image_surface_get_height(s);
+    const unsigned char* d = cairo_image_surface_get_data(s);
+    const int stride = cairo_image_surface_get_stride(s);
+    int n = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const unsigned char* p = d + static_cast<std::size_t>(y) * stride + 4 * x;
+        if (p[0] == p[1] && p[1] == p[2] && p[0] >= 190 && p[0] <= 205) ++n;  // 255 * (1 - 0.22) = 199
+      }
+    cairo_surface_destroy(s);
+    return n;
+  };
+  CHECK(band_pixels(two.written[0]) > band_pixels(one.written[0]) + 2500);
 }

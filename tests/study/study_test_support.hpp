@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include "engine/lab/direct_shear.hpp"
+#include "plot/canvas.hpp"
 #include "store/results_db.hpp"
 #include "study/cli.hpp"
 #include "study/sweep.hpp"
@@ -70,6 +71,9 @@ class FakeShear {
   std::set<std::string> fail_keys;                       // runs that throw
   std::function<void(const dem::study::RunPlan&, const dem::lab::ShearPoint&)> on_point;  // after each progress call
   std::function<void(const dem::study::RunPlan&)> on_start;
+  // With a field folder: also real end-of-test pictures (end_breakages.png, end_force_chains.png),
+  // 300 x 200, filled with a grey whose level is 10 x alpha, so a montage shows which is which.
+  bool end_pictures = false;
 
   // As the registry's direct shear test: the DirectShearResult turned into a LabResult by the
   // same function (dem::lab::to_lab_result).
@@ -187,6 +191,16 @@ class FakeShear {
         std::ofstream(path) << "fake field picture";
         r.artifacts.push_back(path);
       }
+      if (end_pictures)
+        for (const char* name : {"end_breakages.png", "end_force_chains.png"}) {
+          const std::string path = (std::filesystem::path(plan.field_dir) / name).string();
+          const double level = 10 * plan.alpha_percent / 255.0;
+          dem::plot::write_image(300, 200, dem::plot::ImageFormat::png, path, [&](cairo_t* cr) {
+            cairo_set_source_rgb(cr, level, level, level);
+            cairo_paint(cr);
+          });
+          r.artifacts.push_back(path);
+        }
     }
     std::lock_guard lock(mutex_);
     results_[plan.run_key] = r;
