@@ -375,3 +375,28 @@ TEST_CASE("snapshot writing time at 30000 particles", "[.bench]") {
   std::filesystem::remove(stem + "_timing.png");
   CHECK(stresses.size() == sim.particles().size());
 }
+
+TEST_CASE("a few disks flung out of the sample do not widen the picture window, and the force and stress pictures have keys",
+          "[pictures]") {
+  HexScene hex = hex_lattice(30, 30, 0.5e-3, 1e-6);  // a 3 x 2.6 cm block of 900 disks
+  double xmax = 0;
+  for (std::size_t k = 0; k < hex.particles.size(); ++k) xmax = std::max(xmax, hex.particles.x[k] + 0.5e-3);
+  hex.particles.add(0.2, 0.01, 0.5e-3, 2700, 1);  // one disk 17 cm to the right
+  Simulation sim(hex.particles, Domain::open(), rock_law(false), settings());
+  const SnapshotPictures pics = snapshot_pictures(sim);
+  // The window is the block's with its 2 % margin, not stretched to the stray disk.
+  CHECK(pics.force_chains.xmax < 1.1 * xmax);
+  CHECK(pics.force_chains.xmax > xmax);
+  // A handful of disks is not a few per mille: below 500 disks every one is in the window.
+  HexScene small = hex_lattice(10, 10, 0.5e-3, 1e-6);
+  small.particles.add(0.2, 0.01, 0.5e-3, 2700, 1);
+  Simulation few(small.particles, Domain::open(), rock_law(false), settings());
+  CHECK(snapshot_pictures(few).force_chains.xmax > 0.2);
+  // The keys: three force widths (the widest at the largest force), two stress lengths.
+  REQUIRE(pics.force_chains.line_keys.size() == 3);
+  CHECK(pics.force_chains.line_keys[0].width_px == PictureOptions{}.max_force_width_px);
+  CHECK(pics.force_chains.line_keys[0].width_px > pics.force_chains.line_keys[2].width_px);
+  REQUIRE(pics.principal_stress.line_keys.size() == 2);
+  CHECK(pics.principal_stress.line_keys[0].length == Approx(2 * pics.principal_stress.line_keys[1].length));
+  CHECK_THAT(pics.principal_stress.line_keys[0].label, Catch::Matchers::Contains("MPa"));
+}
