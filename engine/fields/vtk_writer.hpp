@@ -2,7 +2,7 @@
 // Snapshots for ParaView: VTK XML PolyData (.vtp), one file each for the particles (points), the
 // contacts and bonds (lines between the two centres), the bond failures (points) and the walls
 // (lines: the shear box or the platens). Arrays are written as ASCII or as raw appended binary
-// (VtkEncoding; VTK's own default, about a third of the size and exact); the small FieldData is
+// (VtkEncoding; VTK's own default, exact and 40 to 45 % smaller); the small FieldData is
 // ASCII in both. Every file is written atomically: to a temporary file in the same folder, then
 // renamed over the target, so a reader never sees half a file. A run's snapshots are listed
 // with their shear displacement as time in a .pvd collection (pvd_collection.hpp).

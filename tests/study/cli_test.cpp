@@ -181,7 +181,7 @@ TEST_CASE("study sweep --quiet prints no progress lines; without it a run logs i
   CHECK(quiet.err.find("[1/1]") == std::string::npos);
 }
 
-TEST_CASE("study sweep --progress: plain lines, live status lines rewritten in place, or none; a bad mode exits 2",
+TEST_CASE("study sweep --progress: plain lines, live status lines rewritten in place, or none, and a bad mode exits 2",
           "[study][cli][progress]") {
   TempDir dir;
   const std::string campaign = study_test::write_campaign(dir);
