@@ -103,15 +103,18 @@ void apply_sets(LabOptions& o, lab::MicroParams& p) {
   lab::validate(p, "parameters");
 }
 
-// VTK snapshots in DIR/STEM.pvd (the test's abscissa as time), pictures at the peak and end.
-lab::SnapshotHook snapshot_hook(const std::string& dir, const std::string& stem) {
+// VTK snapshots listed in DIR/STEM.pvd with the test's abscissa as time (and in the files' field
+// data: shear_displacement in m, or strain), the seed; pictures at the peak and the end.
+lab::SnapshotHook snapshot_hook(const std::string& dir, const std::string& stem, const std::string& test,
+                                std::uint64_t seed) {
   if (dir.empty()) return {};
   std::filesystem::create_directories(dir);
   auto pvd = std::make_shared<fields::PvdCollection>((std::filesystem::path(dir) / (stem + ".pvd")).string());
-  return [dir, stem, pvd](const Simulation& sim, const lab::SnapshotPoint& at) {
+  const std::string abscissa = test == "direct_shear" ? "shear_displacement" : "strain";
+  return [dir, stem, pvd, abscissa, seed](const Simulation& sim, const lab::SnapshotPoint& at) {
     const std::string base = (std::filesystem::path(dir) / (stem + "_" + at.label)).string();
     fields::VtkOptions o;
-    o.field_values = {{"x", at.x}};
+    o.field_values = {{"seed", static_cast<double>(seed)}, {abscissa, at.x}};
     std::vector<std::string> paths = fields::write_snapshot_vtk(sim, base, o).all();
     const bool first = pvd->datasets().empty();
     pvd->add(at.x, paths);
@@ -186,7 +189,7 @@ std::vector<RunOutcome> run_all(const LabOptions& o, const lab::MicroParams& p, 
       lab::RunContext context;
       context.threads = o.threads;
       context.cache_dir = o.cache;
-      context.snapshot = snapshot_hook(o.snapshots, r.test + "_seed" + std::to_string(r.seed));
+      context.snapshot = snapshot_hook(o.snapshots, r.test + "_seed" + std::to_string(r.seed), r.test, r.seed);
       context.snapshot_every = o.snapshot_every / 100;
       try {
         r.result = t.type->run(p, t.spec, t.lab, r.seed, context);
