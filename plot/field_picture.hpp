@@ -1,7 +1,9 @@
 #pragma once
 // Pictures of particle fields in world units (m): disks (particles), segments drawn over them in
-// order (bonds, force chains, stress vectors), markers (bond breakages), with a title, a legend,
-// a viridis colorbar and a scale bar. The window keeps its aspect ratio; y points up.
+// order (bonds, force chains, stress vectors), markers (bond breakages), with a title (on two
+// lines if one would not fit), a legend, line keys (what a width or a length stands for), a
+// viridis colorbar and a scale bar; as PNG, PDF or SVG. The window keeps its aspect ratio; y
+// points up.
 #include <optional>
 #include <string>
 #include <vector>
