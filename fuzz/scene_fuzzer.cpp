@@ -6,7 +6,7 @@
 
 DEM_FUZZ_TARGET(scene) {
   try {
-    (void)dem::parse_engine_scene(dem::parse_json_strict(dem::fuzz::text(data, size), "scene"), "scene");
+    (void)dem::scene::parse_engine_scene(dem::parse_json_strict(dem::fuzz::text(data, size), "scene"), "scene");
   } catch (const dem::InputError&) {
   }
   return 0;

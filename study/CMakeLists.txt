@@ -7,6 +7,7 @@ add_library(dem_study STATIC
   campaign.cpp
   sweep.cpp
   cluster_sweep.cpp
+  progress_view.cpp
   queries.cpp
   plots.cpp
   cli.cpp

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -91,9 +92,11 @@ struct SweepArgs {
   std::string converged;  // "": converged/ beside the campaign file; "none": lab defaults
   std::string shard;      // "I/N": this share of the plan only
   std::string artifacts = "shared";  // under mpirun: shared (ranks write into the results folder) or send
+  std::string progress;   // "": the context's default (live on a terminal, plain otherwise)
   int jobs = 0;
   bool fields = false, json = false, dry_run = false, accept_unmet = false, quiet = false;
   double stale_after = store::QueuePolicy{}.stale_after_s, heartbeat = store::QueuePolicy{}.heartbeat_s;
+  double snapshot_every = 0;  // percent of the strain limit; 0: peak and end only
 };
 
 int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::ostream& err) {
@@ -119,6 +122,10 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
   }
   if (!plan.notice.empty()) err << "study: notice: " << plan.notice << "\n";
   for (const auto& line : plan.settings_notes) err << "study: lab " << line << "\n";
+  const ProgressMode progress =
+      a.quiet ? ProgressMode::none : a.progress.empty() ? ctx.progress : parse_progress_mode(a.progress, "--progress");
+  if (a.snapshot_every > 0 && !a.fields)
+    throw InputError("--snapshot-every " + format_number(a.snapshot_every) + " needs --fields (the snapshots go there)");
   if (a.stale_after <= a.heartbeat)
     throw InputError("--stale-after (" + std::to_string(a.stale_after) + " s) must be longer than --heartbeat (" +
                      std::to_string(a.heartbeat) + " s)");
@@ -157,6 +164,7 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
                    : a.cache_dir.empty() ? (db_dir(a.db) / "cache" / "samples").string()
                                          : a.cache_dir;
   if (a.fields) site.field_root = (db_dir(a.db) / "fields" / plan.campaign_name).string();
+  site.snapshot_every = a.snapshot_every / 100;
   if (in_job && ctx.cluster->rank() > 0) {
     ServeSweepOptions serve;
     serve.site = site;
@@ -186,9 +194,12 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
   options.policy.stale_after_s = a.stale_after;
   options.policy.heartbeat_s = a.heartbeat;
   options.stop = ctx.stop;
-  options.progress = a.quiet ? nullptr : &err;
+  options.progress = progress == ProgressMode::none ? nullptr : &err;
+  options.progress_mode = progress;
+  options.progress_columns = ctx.columns;
   options.cache_dir = site.cache_dir;
   options.field_root = site.field_root;
+  options.snapshot_every = site.snapshot_every;
 
   err << "study: campaign " << plan.campaign_name << " (id " << campaign_id << "), scale "
       << (plan.scale.empty() ? "base" : plan.scale) << ", parameters " << plan.parameters_source << ": "
@@ -251,8 +262,16 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   sweep->add_option("--parameters", sw.parameters,
                     "micro-parameters JSON file (overrides the campaign's), or table1 for the paper's Table 1");
   sweep->add_flag("--accept-unmet", sw.accept_unmet, "run on a calibrated.json whose targets were not met");
-  sweep->add_flag("--quiet", sw.quiet, "no progress lines (notices, errors and the final report stay)");
+  auto* quiet = sweep->add_flag("--quiet", sw.quiet, "no progress lines (notices, errors and the final report stay): --progress none");
+  sweep->add_option("--progress", sw.progress,
+                    "live (a status line per worker, rewritten in place), plain (a line per run and per quarter of "
+                    "it) or none; default: live on a terminal, plain otherwise")
+      ->excludes(quiet);
   sweep->add_flag("--fields", sw.fields, "write the engine's VTK/PNG field snapshots (Figs 6-9) next to the database");
+  sweep->add_option("--snapshot-every", sw.snapshot_every,
+                    "with --fields: a VTK snapshot also every PERCENT of the strain limit (in fields.pvd beside the "
+                    "peak and end ones; 0: those two only)")
+      ->check(CLI::Range(0.0, 100.0));
   sweep->add_flag("--json", sw.json, "print the sweep report as JSON on stdout");
   sweep->add_flag("--dry-run", sw.dry_run, "print the plan (run keys) and stop; nothing is written");
   sweep->add_option("--stale-after", sw.stale_after, "seconds without heartbeat after which a running run is taken over")
@@ -339,10 +358,12 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   add_db(exp);
   add_format(exp);
 
-  std::string out_dir = "results/figures";
-  auto* plt = app.add_subcommand("plot", "the charts behind Figs 4 and 5, failures and CST ratio against alpha");
+  std::string out_dir = "results/figures", image_formats = "png";
+  auto* plt = app.add_subcommand(
+      "plot", "the charts behind Figs 4 and 5, failures and CST ratio against alpha, Figs 6-9 across alpha");
   plt->add_option("--campaign", campaign_name, "campaign name (default: all)");
   plt->add_option("--out", out_dir, "output directory")->capture_default_str();
+  plt->add_option("--format", image_formats, "image formats, comma separated: png, pdf, svg")->capture_default_str();
   add_db(plt);
 
   std::string scale;
@@ -422,6 +443,11 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
       PlotOptions o;
       if (!campaign_name.empty()) o.campaign = campaign_name;
       o.out_dir = out_dir;
+      try {
+        o.formats = plot::image_formats(image_formats);
+      } catch (const std::invalid_argument& e) {
+        throw InputError(std::string("--format ") + image_formats + ": " + e.what());
+      }
       const PlotOutput p = write_study_plots(db, o);
       for (std::size_t g = 0; g < p.groups.size(); ++g)
         if (!p.groups[g].label.empty())
@@ -430,12 +456,27 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
       if (p.field_pictures.empty()) {
         out << "field pictures (Figs 6-9): none recorded (sweep with --fields)\n";
       } else {
-        out << "field pictures (Figs 6-9), written by the engine:\n";
-        for (const auto& f : p.field_pictures) {
+        // One line per run: its folder and how many files of each kind (`study show RUN_ID`
+        // lists them one by one), and the files that are missing.
+        out << "field snapshots (Figs 6-9, ParaView), written by the engine:\n";
+        for (std::size_t k = 0; k < p.field_pictures.size();) {
+          const FieldPicture& first = p.field_pictures[k];
+          std::map<std::string, int> kinds;
+          std::vector<std::string> missing;
+          std::filesystem::path folder = std::filesystem::path(first.path).parent_path();
+          for (; k < p.field_pictures.size() && p.field_pictures[k].run_id == first.run_id; ++k) {
+            const FieldPicture& f = p.field_pictures[k];
+            ++kinds[f.kind];
+            if (!f.exists) missing.push_back(f.path);
+            if (std::filesystem::path(f.path).parent_path() != folder) folder.clear();
+          }
+          std::string counts;
+          for (const auto& [kind, n] : kinds) counts += (counts.empty() ? "" : ", ") + std::to_string(n) + " " + kind;
           char buf[96];
-          std::snprintf(buf, sizeof buf, "  run %lld alpha=%g%% seed=%lld %s: ", static_cast<long long>(f.run_id),
-                        f.alpha, static_cast<long long>(f.seed), f.kind.c_str());
-          out << buf << f.path << (f.exists ? "" : " (missing)") << "\n";
+          std::snprintf(buf, sizeof buf, "  run %lld alpha=%g%% seed=%lld: ", static_cast<long long>(first.run_id),
+                        first.alpha, static_cast<long long>(first.seed));
+          out << buf << counts << (folder.empty() ? "" : " in " + folder.string() + "/") << "\n";
+          for (const auto& m : missing) out << "    missing: " << m << "\n";
         }
       }
     }

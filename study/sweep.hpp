@@ -17,6 +17,7 @@
 #include "store/results_db.hpp"
 #include "store/run_queue.hpp"
 #include "study/campaign.hpp"
+#include "study/progress_view.hpp"
 
 namespace dem::study {
 
@@ -38,9 +39,12 @@ struct SweepOptions {
   store::QueuePolicy policy;   // stale time and heartbeat period
   const std::atomic<bool>* stop = nullptr;  // set (by a signal): claim no further run, stop running ones
   std::ostream* progress = nullptr;         // progress lines (stderr); nullptr: silent
-  double progress_interval_s = 30;          // at most one progress line per run this often
+  ProgressMode progress_mode = ProgressMode::plain;  // live status lines or plain log lines (progress_view.hpp)
+  double progress_interval_s = 30;          // plain: at most one progress line per run this often
   double progress_step = 0.25;              // ... and only once the run has gone this share further
+  int progress_columns = 100;               // live: the terminal's width
   std::string field_root;      // non-empty: each run writes VTK/PNG fields to field_root/<run_key>
+  double snapshot_every = 0;   // with field_root: a VTK snapshot also every this share of the strain limit
   std::string cache_dir;       // sample cache ("" = none)
   // A cluster job's rank 0: the runs go to its ranks, one at a time each, with threads_per_run
   // threads; claims, heartbeats and results stay here. nullptr: workers in this process.
@@ -49,12 +53,13 @@ struct SweepOptions {
 };
 
 // Where a planned run keeps its files: threads inside it, the sample cache, the root of the
-// field snapshots (each run below field_root/<run_key>) and the database's folder (artifact
-// paths are stored relative to it).
+// field snapshots (each run below field_root/<run_key>, how often) and the database's folder
+// (artifact paths are stored relative to it).
 struct PlannedRunSite {
   int threads = 1;
   std::string cache_dir, field_root;
   std::filesystem::path db_dir;
+  double snapshot_every = 0;  // a VTK snapshot also every this share of the strain limit (0: peak and end)
 };
 
 // Runs one planned test as the sweep records it, on this process: the same function on rank 0
