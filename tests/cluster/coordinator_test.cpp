@@ -18,9 +18,12 @@ using namespace dem;
 
 namespace {
 
-// A run that takes a few milliseconds and says who ran it.
+// A run that takes a few milliseconds and says who ran it; run 5 fails and run 7 is stopped,
+// wherever they run (rank 0 and the serving ranks run the same function, as in the tools).
 store::RunResult fake_run(int n, int rank) {
   std::this_thread::sleep_for(std::chrono::milliseconds(1 + (n * 7) % 5));
+  if (n == 5) throw std::runtime_error("the specimen of run five fell apart");
+  if (n == 7) throw store::RunInterrupted("stopped by a signal on its rank");
   store::RunResult r;
   r.outcomes = {{"n", n}, {"rank", rank}, {"square", double(n) * n}};
   r.series = {{"curve", {0.0, double(n)}, {1.0, 2.0 * n}}};
@@ -57,8 +60,6 @@ cluster::Handler numbered_handler(int rank) {
   return [](const nlohmann::json& work, const std::function<void(const cluster::Progress&)>& progress) {
     const int n = work.at("n").get<int>();
     progress({0.5, 1e5, n});
-    if (n == 5) throw std::runtime_error("the specimen of run five fell apart");
-    if (n == 7) throw store::RunInterrupted("stopped by a signal on its rank");
     cluster::ServedRun s;
     s.result = fake_run(n, 1);
     return s;
@@ -84,8 +85,8 @@ TEST_CASE("every run is handed to a free rank, rank 0 computes when the others a
     const auto& r = reports[static_cast<std::size_t>(n)];
     if (n == 5) {
       CHECK(r.outcome == store::JobOutcome::failed);
-      CHECK_THAT(r.error, Catch::Matchers::Contains("fell apart") && Catch::Matchers::Contains("on rank"));
-    } else if (n == 7 && r.result.outcomes.empty()) {
+      CHECK_THAT(r.error, Catch::Matchers::Contains("fell apart"));
+    } else if (n == 7) {
       CHECK(r.outcome == store::JobOutcome::interrupted);
     } else {
       REQUIRE(r.outcome == store::JobOutcome::complete);
@@ -98,6 +99,13 @@ TEST_CASE("every run is handed to a free rank, rank 0 computes when the others a
   CHECK(stats.remote_runs == job.served.load());
   CHECK(stats.remote_runs >= 10);  // two serving ranks against one local slot
   CHECK(stats.messages_received >= 2 * stats.remote_runs);  // a progress point and a result each
+  // A remote failure names the rank it happened on.
+  Job one(2, numbered_handler(1));
+  cluster::CoordinatorOptions remote_only;
+  remote_only.compute_locally = false;
+  cluster::Coordinator c(one.job.rank(0), remote_only);
+  CHECK_THROWS_WITH(c.run({{"n", 5}}, [] { return fake_run(5, 0); }),
+                    Catch::Matchers::Contains("fell apart") && Catch::Matchers::Contains("on rank 1"));
 }
 
 TEST_CASE("a coordinator that does not compute keeps rank 0 for the database only", "[cluster]") {
