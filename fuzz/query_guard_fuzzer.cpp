@@ -25,6 +25,11 @@ struct Fixture {
     writer->ensure_campaign("sweep", "fuzz", {{"a", 1}}, "v");
     reader = std::make_unique<dem::store::ResultsDb>(path, dem::store::Mode::read_only);
   }
+  ~Fixture() {
+    reader.reset();
+    writer.reset();
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
+  }
   std::int64_t campaigns() const {
     return writer->query("SELECT COUNT(*) FROM campaigns WHERE name = 'fuzz'").rows.at(0).at(0).get<std::int64_t>();
   }

@@ -19,7 +19,7 @@ function(dem_add_test_suite name)
     PROPERTIES LABELS ${T_LABEL} ENVIRONMENT OMP_NUM_THREADS=1)
 endfunction()
 
-foreach(module engine lab store plot calibrate study converge scene corpus cluster reliability)
+foreach(module engine lab store plot calibrate study converge scene corpus cluster reliability fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
