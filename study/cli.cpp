@@ -330,6 +330,8 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   std::string campaign_name, table = "both";
   auto* summ = app.add_subcommand("summary", "the run_summary and group_summary views");
   summ->add_option("--campaign", campaign_name, "campaign name (default: all)");
+  bool wide = false;
+  summ->add_flag("--wide", wide, "every column of the views (text tables; default: the ones that fit 100 columns)");
   summ->add_option("--table", table, "runs, groups or both")->check(CLI::IsMember({"runs", "groups", "both"}))->capture_default_str();
   add_db(summ);
   add_format(summ);
@@ -427,7 +429,7 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
     if (*show) out << show_run(db, run_id, format);
     if (*summ) {
       const SummaryTable t = table == "runs" ? SummaryTable::runs : table == "groups" ? SummaryTable::groups : SummaryTable::both;
-      out << summary(db, campaign_name.empty() ? std::nullopt : std::optional<std::string>(campaign_name), format, t);
+      out << summary(db, campaign_name.empty() ? std::nullopt : std::optional<std::string>(campaign_name), format, t, wide);
     }
     if (*query) {
       std::vector<nlohmann::json> params;

@@ -1,6 +1,7 @@
 #include "study/queries.hpp"
 
 #include <algorithm>
+#include <map>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -91,6 +92,50 @@ store::QueryResult readable_summary(const store::QueryResult& q) {
     }
     out.rows.push_back(std::move(line));
   }
+  return out;
+}
+
+// The columns that fit 100 characters: one table per campaign and parameter set (named in
+// its title line), group tables with "mean ± sd" cells; --wide keeps every column.
+std::string compact_summary(const store::QueryResult& q, bool groups) {
+  const auto col = [&](const std::string& name) {
+    for (std::size_t c = 0; c < q.columns.size(); ++c)
+      if (q.columns[c] == name) return static_cast<std::ptrdiff_t>(c);
+    return std::ptrdiff_t{-1};
+  };
+  const std::vector<std::string> keep =
+      groups ? std::vector<std::string>{"group_key", "runs", "crack_init_kPa", "peak_kPa", "residual_kPa", "compr_share"}
+             : std::vector<std::string>{"run_id", "group_key", "seed", "crack_init_kPa", "peak_kPa", "residual_kPa",
+                                        "failures", "compr_share"};
+  const auto text_of = [](const nlohmann::json& v) {
+    return v.is_null() ? std::string("-") : v.is_number() ? format_number(v.get<double>(), 4) : v.get<std::string>();
+  };
+  std::string out;
+  std::map<std::string, store::QueryResult> parts;  // by "campaign X, parameter set Y", in that order
+  std::vector<std::string> order;
+  const auto campaign = col("campaign"), parameter_set = col("parameter_set");
+  for (const auto& row : q.rows) {
+    const std::string title = "campaign " + (campaign >= 0 ? text_of(row[campaign]) : "?") + ", parameter set " +
+                              (parameter_set >= 0 ? text_of(row[parameter_set]) : "?");
+    auto [it, fresh] = parts.try_emplace(title);
+    if (fresh) {
+      order.push_back(title);
+      for (const auto& k : keep)
+        if (col(k) >= 0) it->second.columns.push_back(k + (groups && k != "group_key" && k != "runs" ? " (sd)" : ""));
+    }
+    std::vector<nlohmann::json> line;
+    for (const auto& k : keep) {
+      const auto c = col(k);
+      if (c < 0) continue;
+      const auto sd = groups ? col(k == "compr_share" ? "compr_share_sd" : k.substr(0, k.size() - 4) + "_sd_kPa") : -1;
+      if (sd >= 0 && k != "group_key" && k != "runs")
+        line.emplace_back(text_of(row[c]) + " (" + text_of(row[sd]) + ")");
+      else
+        line.push_back(row[c]);
+    }
+    it->second.rows.push_back(std::move(line));
+  }
+  for (const auto& title : order) out += "  " + title + "\n" + format_table(parts.at(title));
   return out;
 }
 
@@ -212,7 +257,7 @@ std::string show_run(const store::ResultsDb& db, std::int64_t run_id, Format for
 }
 
 std::string summary(const store::ResultsDb& db, const std::optional<std::string>& campaign, Format format,
-                    SummaryTable table) {
+                    SummaryTable table, bool wide) {
   const nlohmann::json name = campaign ? nlohmann::json(*campaign) : nlohmann::json(nullptr);
   if (campaign) {
     const auto q = db.query("SELECT COUNT(*) FROM campaigns WHERE name = ?1", {name});
@@ -230,13 +275,16 @@ std::string summary(const store::ResultsDb& db, const std::optional<std::string>
     if (table == SummaryTable::groups) return store::format_json(alpha);
     return "{\"run_summary\":\n" + store::format_json(runs) + ",\n\"group_summary\":\n" + store::format_json(alpha) + "}\n";
   }
+  const auto shown = [&](const store::QueryResult& q, bool groups) {
+    return wide ? format_table(readable_summary(q)) : compact_summary(readable_summary(q), groups);
+  };
   std::string out;
   if (table != SummaryTable::groups)
-    out += "run_summary (complete direct shear runs; stresses in kPa, alpha in %)\n" + format_table(readable_summary(runs));
+    out += "run_summary (complete direct shear runs; stresses in kPa, alpha in %)\n" + shown(runs, false);
   if (table == SummaryTable::both) out += "\n";
   if (table != SummaryTable::runs)
-    out += "group_summary (per parameter set and swept values but the seed: mean and sample sd over the seeds; kPa)\n" +
-           format_table(readable_summary(alpha));
+    out += "group_summary (mean (sample sd) over the seeds, per parameter set and swept values; kPa)\n" +
+           shown(alpha, true);
   return out;
 }
 
@@ -244,6 +292,23 @@ std::string user_query(const store::ResultsDb& db, const std::string& sql, Forma
                        const std::vector<nlohmann::json>& params, const store::QueryLimits& limits) {
   return format_result(db.query(sql, params, limits), format);
 }
+
+namespace {
+
+std::string run_scene(const store::ResultsDb& db, std::int64_t run_id) {
+  return db.query("SELECT scene FROM runs WHERE run_id = ?1", {run_id}).rows.at(0).at(0).get<std::string>();
+}
+
+// The unit a series' values are in, as a column-name suffix: stresses in Pa, the dilation in m,
+// failures as counts, strains without one.
+std::string series_unit_suffix(const std::string& name) {
+  if (name.find("stress") != std::string::npos) return "_pa";
+  if (name == "dilation") return "_m";
+  if (name.rfind("failures", 0) == 0) return "_count";
+  return "";
+}
+
+}  // namespace
 
 std::string export_series(const store::ResultsDb& db, std::int64_t run_id, const std::string& name, Format format) {
   require_run(db, run_id);
@@ -255,14 +320,18 @@ std::string export_series(const store::ResultsDb& db, std::int64_t run_id, const
     throw InputError("run " + std::to_string(run_id) + " has no series '" + name + "' (it has: " +
                      (known.empty() ? std::string("none") : known) + ")");
   }
-  q.columns = {"shear_displacement", name};
+  const bool shear = run_scene(db, run_id) == "direct_shear";
+  q.columns = {shear ? "shear_displacement_m" : "strain", name + series_unit_suffix(name)};
   return format_result(q, format);
 }
 
 std::string export_events(const store::ResultsDb& db, std::int64_t run_id, Format format) {
   require_run(db, run_id);
-  return format_result(db.query("SELECT idx, step, time, displacement, x, y, particle_i, particle_j, type, f, fn, fs, m "
-                                "FROM events WHERE run_id = ?1 ORDER BY idx",
+  const bool shear = run_scene(db, run_id) == "direct_shear";
+  return format_result(db.query(std::string("SELECT idx, step, time AS time_s, displacement AS ") +
+                                    (shear ? "shear_displacement_m" : "strain") +
+                                    ", x AS x_m, y AS y_m, particle_i, particle_j, type, f AS stress_ratio, fn AS fn_n, "
+                                    "fs AS fs_n, m AS m_nm FROM events WHERE run_id = ?1 ORDER BY idx",
                                 {run_id}),
                        format);
 }

@@ -30,8 +30,10 @@ enum class SummaryTable { both, runs, groups };
 // The run_summary view (run_id, campaign, alpha, seed, normal_stress, scale, crack_init_stress,
 // peak_stress, residual_stress, failures_total, failures_cst, failures_tst, cst_ratio) and the
 // alpha_summary view (mean and sample sd over seeds). csv needs one table.
+// Text: the columns that fit 100 characters, one table per campaign and parameter set; wide:
+// every column of the views.
 std::string summary(const store::ResultsDb& db, const std::optional<std::string>& campaign, Format format,
-                    SummaryTable table = SummaryTable::both);
+                    SummaryTable table = SummaryTable::both, bool wide = false);
 
 // A user's read-only statement (ResultsDb::query refuses anything else).
 std::string user_query(const store::ResultsDb& db, const std::string& sql, Format format,

@@ -432,10 +432,20 @@ TEST_CASE("the study command line sweeps, lists, shows, summarises, queries and 
 
   const auto summary = study_test::cli({"summary", "--campaign", "test-alpha", "--db", db});
   CHECK(summary.code == 0);
-  CHECK_THAT(summary.out, Contains("run_summary") && Contains("group_summary") && Contains("peak_kPa") &&
-                             Contains("peak_sd_kPa") && Contains("stresses in kPa"));
+  CHECK_THAT(summary.out, Contains("run_summary") && Contains("group_summary") && Contains("peak_kPa (sd)") &&
+                             Contains("stresses in kPa") && Contains("campaign test-alpha, parameter set "));
   // the run's peak in kPa, to 4 significant digits
   CHECK_THAT(summary.out, Contains(dem::format_number(r.peak_stress / 1e3, 4)));
+  // The default fits 100 columns; --wide has every column of the views.
+  std::size_t widest = 0;
+  for (std::size_t at = 0, next; at < summary.out.size(); at = next + 1) {
+    next = summary.out.find('\n', at);
+    if (next == std::string::npos) next = summary.out.size();
+    widest = std::max(widest, next - at);
+  }
+  CHECK(widest <= 100);
+  const auto wide = study_test::cli({"summary", "--campaign", "test-alpha", "--wide", "--db", db});
+  CHECK_THAT(wide.out, Contains("peak_sd_kPa") && Contains("tension_side") && Contains("parameter_set"));
 
   const auto q = study_test::cli({"query", "SELECT COUNT(*) AS n FROM run_summary WHERE alpha = 10", "--json", "--db", db});
   CHECK(q.code == 0);
@@ -443,11 +453,12 @@ TEST_CASE("the study command line sweeps, lists, shows, summarises, queries and 
 
   const auto csv = study_test::cli({"export", std::to_string(run_id), "--series", "shear_stress", "--csv", "--db", db});
   REQUIRE(csv.code == 0);
-  CHECK(csv.out.rfind("shear_displacement,shear_stress\n", 0) == 0);
+  CHECK(csv.out.rfind("shear_displacement_m,shear_stress_pa\n", 0) == 0);  // units in the header
   CHECK(std::count(csv.out.begin(), csv.out.end(), '\n') == 61);
   const auto missing = study_test::cli({"export", std::to_string(run_id), "--series", "stress", "--db", db});
   CHECK(missing.code == 2);
   CHECK_THAT(missing.err, Contains("no series 'stress'") && Contains("failures_cst"));
   const auto events = study_test::cli({"export", std::to_string(run_id), "--events", "--db", db});
   CHECK(std::count(events.out.begin(), events.out.end(), '\n') == static_cast<long>(r.failures.size()) + 1);
+  CHECK(events.out.rfind("idx,step,time_s,shear_displacement_m,x_m,y_m,particle_i,particle_j,type,stress_ratio,fn_n,fs_n,m_nm\n", 0) == 0);
 }
