@@ -2,7 +2,7 @@
 // properties with the uniaxial compression and Brazilian tests of the virtual lab.
 //
 //   calibrate TARGETS.json [--db PATH] [--output PATH] [--json] [--algorithm NAME]
-//             [--max-evaluations N] [--seeds K] [--threads N] [--quiet] [--model dem|fake]
+//             [--max-evaluations N] [--seeds K] [--threads N] [--quiet] [--wide] [--model dem|fake]
 //             [--scaling-rounds N] [--converged DIR|none]
 //   calibrate compare TARGETS.json --algorithms LN_BOBYQA,LN_SBPLX,... --starts N [same options]
 //
@@ -44,7 +44,7 @@ using namespace dem::calibrate;
 struct CommonOptions {
   std::string targets;
   std::string db = "results/dem.sqlite";
-  bool json = false, quiet = false;
+  bool json = false, quiet = false, wide = false;
   int max_evaluations = 0, seeds = 0, threads = 0, scaling_rounds = -1;
   std::string model = "dem";
   std::string converged;  // "": converged/ beside the targets file; "none": the lab defaults
@@ -60,6 +60,7 @@ void add_common(CLI::App& app, CommonOptions& o) {
   app.add_option("--threads", o.threads, "test runs at once x threads per run (default: all cores)")
       ->check(CLI::Range(1, 4096));
   app.add_flag("--quiet", o.quiet, "no progress lines on stderr");
+  app.add_flag("--wide", o.wide, "the report's table with seed scatter and long names (default: what fits 100 columns)");
   app.add_option("--model", o.model, "dem: the virtual lab; fake: the analytic stand-in (dry runs)")
       ->check(CLI::IsMember({"dem", "fake"}));
   app.add_option("--scaling-rounds", o.scaling_rounds, "physics-informed start rounds (overrides scaling_start.rounds)")
@@ -241,7 +242,7 @@ int main(int argc, char** argv) {
     if (o.json) {
       std::cout << summary_json(spec, result).dump() << "\n";
     } else {
-      std::cout << summary_table(spec, result);
+      std::cout << summary_table(spec, result, o.wide);
       if (result.best) std::cout << "Output:      " << output << " (chart " << chart << "), database " << o.db << "\n";
     }
     if (!result.best) {

@@ -280,12 +280,52 @@ void write_history_chart(const CalibrationSpec& spec, const CalibrationResult& r
   }
 }
 
-std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& result) {
+namespace {
+
+// "mean (SE)", the standard error "-" with one seed.
+std::string mean_and_error(Property p, const EvaluationRecord& r, int k, std::size_t seeds) {
+  std::string se = seeds < 2 ? std::string("-") : with_unit(p, standard_error(r, k, seeds), "%.2g");
+  se = se.substr(0, se.find(' '));  // in the mean's unit
+  return with_unit(p, r.mean[k]) + " (" + se + ")";
+}
+
+// The table that fits 100 columns: target with its tolerance, training and holdout means with
+// their standard errors, errors, and whether each met the tolerance.
+void compact_rows(std::ostream& out, const CalibrationSpec& spec, const EvaluationRecord* best,
+                  const EvaluationRecord* holdout) {
+  out << pad_cell("Property", 9) << pad_cell("Target", 17) << pad_cell("Training (SE)", 23) << pad_cell("Error %", 9);
+  if (holdout) out << pad_cell("Holdout (SE)", 23) << pad_cell("Error %", 9);
+  out << "Within\n";
+  for (Property p : kProperties) {
+    const int k = static_cast<int>(p);
+    const Target& t = spec.targets[static_cast<std::size_t>(k)];
+    out << pad_cell(name(p), 9) << pad_cell(with_unit(p, t.value) + " +-" + format_printf("%g", t.tolerance * 100) + "%", 17);
+    if (!best) {
+      out << pad_cell("-", 23) << pad_cell("-", 9) << "no\n";
+      continue;
+    }
+    const std::string met = within_tolerance(best->rel_error[k], t) ? "yes" : "no";
+    out << pad_cell(mean_and_error(p, *best, k, spec.seeds.size()), 23)
+        << pad_cell(format_printf("%+.2f", best->rel_error[k] * 100), 9);
+    if (holdout)
+      out << pad_cell(mean_and_error(p, *holdout, k, spec.holdout_seeds.size()), 23)
+          << pad_cell(format_printf("%+.2f", holdout->rel_error[k] * 100), 9) << met << " / "
+          << (within_tolerance(holdout->rel_error[k], t) ? "yes" : "no") << "\n";
+    else
+      out << met << "\n";
+  }
+}
+
+}  // namespace
+
+std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& result, bool wide) {
   const EvaluationRecord* best = best_record(result);
   std::ostringstream out;
   out << "Calibration '" << spec.name << "' (" << name(spec.algorithm.name) << ", " << spec.seeds.size()
       << " packing seeds)\n\n";
   const EvaluationRecord* holdout = result.holdout && result.holdout->ok ? &*result.holdout : nullptr;
+  if (!wide) compact_rows(out, spec, best, holdout);
+  if (wide) {
   out << pad_cell("Property", 27) << pad_cell("Target", 12) << pad_cell("DEM mean", 12) << pad_cell("Seed scatter", 14)
       << pad_cell("Std error", 12) << pad_cell("Error %", 9) << pad_cell("Within tolerance", 22);
   if (holdout) out << pad_cell("Holdout mean", 14) << pad_cell("Std error", 12) << pad_cell("Error %", 9) << "Within";
@@ -317,10 +357,11 @@ std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& 
       out << pad_cell("-", 12) << pad_cell("-", 14) << pad_cell("-", 12) << pad_cell("-", 9) << "no\n";
     }
   }
+  }
   if (holdout) {
     out << "\nHoldout: the calibrated point on " << spec.holdout_seeds.size() << " packing seeds the fit never saw (";
     for (std::size_t i = 0; i < spec.holdout_seeds.size(); ++i) out << (i ? ", " : "") << spec.holdout_seeds[i];
-    out << "); a training-holdout difference under two standard errors is seed noise.\n";
+    out << ");\n  a training-holdout difference under two standard errors is seed noise.\n";
   } else if (spec.holdout_seeds.empty()) {
     out << "\nNo holdout seeds: the targets are checked on the training seeds only.\n";
   }
@@ -333,7 +374,12 @@ std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& 
   out << "\nEvaluations: " << result.history.size() << " (" << result.replayed << " replayed from the database, "
       << result.model_calls << " test runs executed)\n";
   out << "Wall time:   " << duration(result.wall_s) << "\n";
-  out << "Result:      " << result.result << " (" << result.detail << ")\n";
+  out << "Result:      " << result.result;
+  // The detail on a line of its own when the two would pass 100 columns.
+  if (13 + result.result.size() + result.detail.size() + 3 <= 100)
+    out << " (" << result.detail << ")\n";
+  else
+    out << "\n             (" << result.detail << ")\n";
   return out.str();
 }
 

@@ -40,9 +40,9 @@ std::string chart_path_for(const std::string& output_path);
 // tolerances dashed; written atomically.
 void write_history_chart(const CalibrationSpec& spec, const CalibrationResult& result, const std::string& path);
 
-// Property, target, DEM mean, seed scatter, error %, within tolerance; then the calibrated free
-// parameters, evaluations used, wall time and the result in words.
-std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& result);
+// The text report: a table of the properties that fits 100 columns (wide: seed scatter and the
+// long property names too), the calibrated parameters, the counts and the result word.
+std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& result, bool wide = false);
 
 // "eval 7/60 local: E -3.1% nu +1.2% ucs +0.4% tensile -0.8% | obj 1.2e-03 | best #5 4.5e-04 | 12 s, ETA 40 s"
 std::string progress_line(const Progress& p);

@@ -73,7 +73,8 @@ TEST_CASE("a fit that fails on the holdout seeds says so and is not 'targets met
   const nlohmann::json c = calibrated_json(spec, r);
   CHECK(c["calibration"]["holdout"]["ucs"]["rel_error"].get<double>() == Approx(r.holdout->rel_error[ucs]));
   CHECK(c["calibration"]["targets_met"] == false);
-  CHECK_THAT(summary_table(spec, r), Contains("Holdout mean"));
+  CHECK_THAT(summary_table(spec, r), Contains("Holdout (SE)"));
+  CHECK_THAT(summary_table(spec, r, true), Contains("Holdout mean"));
 }
 
 TEST_CASE("standard errors and 95 % intervals are the seed scatter over sqrt(n) and t(0.975, n - 1) times it",
@@ -121,5 +122,6 @@ TEST_CASE("with one training seed the table shows no seed scatter: '-', not zero
   const CalibrationResult r = run_calibration(spec, fake_macro_model());
   const std::string table = summary_table(spec, r);
   CHECK_THAT(table, !Contains(" 0 GPa"));
-  CHECK_THAT(table, Contains(" -  "));
+  CHECK_THAT(table, Contains(" (-) "));  // one seed: no standard error
+  CHECK_THAT(summary_table(spec, r, true), !Contains(" 0 GPa") && Contains(" -  "));
 }

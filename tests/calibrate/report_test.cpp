@@ -107,7 +107,15 @@ TEST_CASE("the history chart is a PNG beside the output JSON", "[calibrate][repo
 
 TEST_CASE("the table lists target, DEM mean, seed scatter, error and tolerance for each property",
           "[calibrate][report]") {
-  const std::string t = summary_table(calibrate_test::shipped_spec(), calibrated());
+  const std::string compact = summary_table(calibrate_test::shipped_spec(), calibrated());
+  CHECK_THAT(compact, Contains("Training (SE)") && Contains("0.28 GPa +-2%") && Contains("Result:      targets met"));
+  for (std::size_t at = 0, next; at < compact.size(); at = next + 1) {  // fits 100 columns
+    next = compact.find('\n', at);
+    if (next == std::string::npos) next = compact.size();
+    INFO(compact.substr(at, next - at));
+    CHECK(next - at <= 100);
+  }
+  const std::string t = summary_table(calibrate_test::shipped_spec(), calibrated(), true);
   CHECK_THAT(t, Contains("Young's modulus E") && Contains("Poisson ratio nu") && Contains("Compressive strength UCS") &&
                     Contains("Tensile strength"));
   CHECK_THAT(t, Contains("0.28 GPa") && Contains("2.16 MPa") && Contains("0.33 MPa"));
