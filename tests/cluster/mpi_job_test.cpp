@@ -3,8 +3,6 @@
 // databases merged give the same database as the whole sweep, merging again changes nothing,
 // and a shard of another campaign is refused. The MPI cases need a build with MPI
 // (DEM_MPIEXEC); the shard cases run in every build.
-#include <sys/wait.h>
-
 #include <cstdlib>
 #include <functional>
 #include <filesystem>
@@ -19,6 +17,7 @@
 
 #include "store/results_db.hpp"
 #include "support/recorded_numbers.hpp"
+#include "support/run_command.hpp"
 #include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -30,26 +29,11 @@ namespace {
 const std::string kCampaign = DEM_TEST_DATA "/tiny-ucs-campaign.json";
 const std::string kTargets = DEM_TEST_DATA "/tiny-targets.json";
 
-struct Result {
-  int code;
-  std::string text;
-};
+using Result = dem::testing::CommandResult;
+using dem::testing::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-// Runs `prefix exe args...` in dir; stdout and stderr together.
-Result run(const fs::path& dir, const std::string& prefix, const std::string& exe, const std::vector<std::string>& args) {
-  std::ostringstream cmd;
-  cmd << "cd '" << dir.string() << "' && " << prefix << " '" << exe << "'";
-  for (const auto& a : args) cmd << " '" << a << "'";
-  cmd << " >out.txt 2>&1";
-  const int status = std::system(cmd.str().c_str());
-  Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out.txt")};
-  fs::remove(dir / "out.txt");
-  return r;
+Result run(const fs::path& dir, const std::string& launcher, const std::string& exe, const std::vector<std::string>& args) {
+  return dem::testing::run_command(dir, launcher, exe, args);
 }
 
 #ifdef DEM_MPIEXEC

@@ -12,31 +12,18 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "support/run_command.hpp"
 #include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-struct Result {
-  int code;
-  std::string text;  // stdout and stderr
-};
+using dem::testing::slurp;
+using Result = dem::testing::CommandResult;
 
 Result run(const std::string& exe, const std::vector<std::string>& args, const fs::path& dir) {
-  std::ostringstream cmd;
-  cmd << "cd '" << dir.string() << "' && '" << exe << "'";
-  for (const auto& a : args) cmd << " '" << a << "'";
-  cmd << " >out.txt 2>&1";
-  const int status = std::system(cmd.str().c_str());
-  Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out.txt")};
-  fs::remove(dir / "out.txt");
-  return r;
+  return dem::testing::run_command(dir, "", exe, args);
 }
 
 const std::map<std::string, std::string>& executables() {

@@ -3,6 +3,8 @@
 // collection's folder, rewritten whole after every snapshot.
 #include <catch2/catch.hpp>
 
+#include "support/xml_attribute.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -15,6 +17,8 @@
 
 using namespace dem::fields;
 
+using dem::testing::xml_attribute;
+
 namespace {
 
 struct Entry {
@@ -23,13 +27,6 @@ struct Entry {
   std::string name, file;
 };
 
-std::string attribute(const std::string& tag, const std::string& name) {
-  const std::string key = " " + name + "=\"";
-  const std::size_t a = tag.find(key);
-  REQUIRE(a != std::string::npos);
-  const std::size_t b = a + key.size();
-  return tag.substr(b, tag.find('"', b) - b);
-}
 
 std::vector<Entry> parse(const std::string& text) {
   REQUIRE(text.rfind("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\"", 0) == 0);
@@ -37,8 +34,8 @@ std::vector<Entry> parse(const std::string& text) {
   std::vector<Entry> out;
   for (std::size_t pos = text.find("<DataSet "); pos != std::string::npos; pos = text.find("<DataSet ", pos + 1)) {
     const std::string tag = text.substr(pos, text.find("/>", pos) - pos);
-    out.push_back({std::stod(attribute(tag, "timestep")), std::stoi(attribute(tag, "part")), attribute(tag, "name"),
-                   attribute(tag, "file")});
+    out.push_back({std::stod(xml_attribute(tag, "timestep")), std::stoi(xml_attribute(tag, "part")), xml_attribute(tag, "name"),
+                   xml_attribute(tag, "file")});
   }
   return out;
 }

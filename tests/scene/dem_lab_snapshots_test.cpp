@@ -13,9 +13,13 @@
 
 #include <catch2/catch.hpp>
 
+#include "support/xml_attribute.hpp"
+
 #include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
+
+using dem::testing::xml_attribute;
 
 namespace {
 
@@ -24,13 +28,6 @@ std::string slurp(const std::string& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-std::string attribute(const std::string& tag, const std::string& name) {
-  const std::string key = " " + name + "=\"";
-  const std::size_t a = tag.find(key);
-  REQUIRE(a != std::string::npos);
-  const std::size_t b = a + key.size();
-  return tag.substr(b, tag.find('"', b) - b);
-}
 
 // The one value of a FieldData array of an ASCII-headed VTK file.
 double field_value(const std::string& text, const std::string& name) {
@@ -46,12 +43,13 @@ TEST_CASE("dem lab --snapshot-every: the .pvd lists every snapshot with its shea
           "[scene][cli][pvd]") {
   const dem::testing::TempDir dir("dem_snapshots_test");
   const std::string snaps = dir.file("snaps");
-  const std::string cmd = "'" + std::string(DEM_EXE) +
-                          "' lab direct_shear --seeds 1 --cache '' --set direct_shear.width=0.03 "
-                          "--set direct_shear.height=0.018 --set direct_shear.joint_count=2 "
-                          "--set direct_shear.joint_length=0.006 --set direct_shear.residual_window=0.0006 "
-                          "--set lab.max_strain=0.2 --snapshots '" +
-                          snaps + "' --snapshot-every 20 >'" + dir.file("out.txt") + "' 2>&1";
+  std::string cmd = "'";
+  cmd += DEM_EXE;  // built up step by step: GCC 12 warns (-Wrestrict, a known false positive) on "'" + std::string
+  cmd += "' lab direct_shear --seeds 1 --cache '' --set direct_shear.width=0.03 "
+         "--set direct_shear.height=0.018 --set direct_shear.joint_count=2 "
+         "--set direct_shear.joint_length=0.006 --set direct_shear.residual_window=0.0006 "
+         "--set lab.max_strain=0.2 --snapshots '";
+  cmd += snaps + "' --snapshot-every 20 >'" + dir.file("out.txt") + "' 2>&1";
   const int status = std::system(cmd.c_str());
   INFO(slurp(dir.file("out.txt")));
   REQUIRE(WIFEXITED(status));
@@ -64,8 +62,8 @@ TEST_CASE("dem lab --snapshot-every: the .pvd lists every snapshot with its shea
   double last = -1;
   for (std::size_t pos = pvd.find("<DataSet "); pos != std::string::npos; pos = pvd.find("<DataSet ", pos + 1)) {
     const std::string tag = pvd.substr(pos, pvd.find("/>", pos) - pos);
-    const std::string file = attribute(tag, "file");
-    const double t = std::stod(attribute(tag, "timestep"));
+    const std::string file = xml_attribute(tag, "file");
+    const double t = std::stod(xml_attribute(tag, "timestep"));
     CHECK(t >= last);
     last = t;
     files.push_back(file);
