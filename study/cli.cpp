@@ -71,6 +71,34 @@ std::string fields_table(const Scene& scene, const std::string& scale) {
   return out.str();
 }
 
+// The figures written, by folder: "N figures in DIR/:" then their file names, wrapped at 100
+// columns (the demo's log stays short; every name is still there to open).
+std::string figure_list(const std::vector<std::string>& paths) {
+  std::map<std::string, std::vector<std::string>> by_folder;
+  std::vector<std::string> order;
+  for (const auto& p : paths) {
+    const std::string folder = std::filesystem::path(p).parent_path().string();
+    if (!by_folder.count(folder)) order.push_back(folder);
+    by_folder[folder].push_back(std::filesystem::path(p).filename().string());
+  }
+  std::string out;
+  for (const auto& folder : order) {
+    const auto& names = by_folder[folder];
+    out += std::to_string(names.size()) + " figure" + (names.size() == 1 ? "" : "s") + " in " + folder + "/:\n";
+    std::string line = " ";
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const std::string item = " " + names[k] + (k + 1 < names.size() ? "," : "");
+      if (line.size() + item.size() > 100) {
+        out += line + "\n";
+        line = " ";
+      }
+      line += item;
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
 // "I/N" with 1 <= I <= N.
 std::pair<int, int> parse_shard(const std::string& text) {
   const auto slash = text.find('/');
@@ -454,7 +482,7 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
       for (std::size_t g = 0; g < p.groups.size(); ++g)
         if (!p.groups[g].label.empty())
           out << "group " << g + 1 << ": " << p.groups[g].label << " (" << p.groups[g].runs << " runs)\n";
-      for (const auto& path : p.written) out << path << "\n";
+      out << figure_list(p.written);
       if (p.field_pictures.empty()) {
         out << "field pictures (Figs 6-9): none recorded (sweep with --fields)\n";
       } else {

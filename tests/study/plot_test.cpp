@@ -127,7 +127,8 @@ TEST_CASE("study plot lists the engine's field pictures and refuses an empty cam
   }
   const auto r = study_test::cli({"plot", "--db", db_path, "--out", dir.file("figs")});
   REQUIRE(r.code == 0);
-  CHECK_THAT(r.out, Contains(dir.file("figs/fig5_strength_vs_alpha.png")));
+  // The figures by folder, their names wrapped under it.
+  CHECK_THAT(r.out, Contains("4 figures in " + dir.file("figs") + "/:") && Contains(" fig5_strength_vs_alpha.png,"));
   // One line per run: what kinds of files and where (not one line per file).
   CHECK_THAT(r.out, Contains("field snapshots (Figs 6-9, ParaView)") && Contains("seed=1: 2 png, 1 vtk in "));
   CHECK_THAT(r.out, !Contains("bond_breakage.png") && !Contains("missing"));
@@ -155,12 +156,13 @@ TEST_CASE("study plot --format writes every figure as PNG, PDF and SVG, and a ba
   }
   const auto r = study_test::cli({"plot", "--db", db_path, "--out", dir.file("figs"), "--format", "png,pdf,svg"});
   REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, Contains("12 figures in " + dir.file("figs") + "/:"));
   for (const char* stem : {"fig4_shear_stress_failures", "fig5_strength_vs_alpha", "failures_vs_alpha", "cst_ratio_vs_alpha"})
     for (const char* ext : {".png", ".pdf", ".svg"}) {
       const std::string p = dir.file(std::string("figs/") + stem + ext);
       INFO(p);
       CHECK(std::filesystem::exists(p));
-      CHECK_THAT(r.out, Contains(p));
+      CHECK_THAT(r.out, Contains(std::string(" ") + stem + ext));
     }
   std::ifstream pdf(dir.file("figs/fig5_strength_vs_alpha.pdf"), std::ios::binary);
   std::string head(5, '\0');
