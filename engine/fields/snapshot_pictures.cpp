@@ -300,9 +300,9 @@ std::vector<std::string> write_snapshot_pictures(const Simulation& sim, const st
                                                                  {&pics.principal_stress, "_principal_stress.png"},
                                                                  {&pics.bonds, "_bonds.png"},
                                                                  {&pics.breakages, "_breakages.png"}};
-    for (const auto& [pic, suffix] : items) {
-      const std::string path = stem + suffix;
-      write_atomically(path, [&](const std::string& tmp) { plot::write_field_png(*pic, tmp, o.width_px); });
+    for (const auto& item : items) {
+      const std::string path = stem + item.second;
+      write_atomically(path, [&](const std::string& tmp) { plot::write_field_png(*item.first, tmp, o.width_px); });
       written.push_back(path);
     }
   }
