@@ -12,6 +12,7 @@ add_library(dem_engine
   core/wall_contacts.cpp
   core/integrator.cpp
   core/simulation.cpp
+  core/state_codec.cpp
   core/thread_split.cpp
   core/model_version.cpp
   lab/micro_params.cpp
@@ -27,6 +28,7 @@ add_library(dem_engine
   lab/echelon_joints.cpp
   lab/bridge_measure.cpp
   lab/direct_shear.cpp
+  lab/shear_stage.cpp
   lab/lab_registry.cpp
   lab/converged_settings.cpp
   io/particle_file.cpp

@@ -1,8 +1,8 @@
 #include "store/run_result_codec.hpp"
 
-#include <bit>
+#include "common/byte_codec.hpp"
+
 #include <cstdint>
-#include <cstring>
 #include <stdexcept>
 
 namespace dem::store {
@@ -11,68 +11,10 @@ namespace {
 
 constexpr std::uint32_t kMagic = 0x52524431;  // "RRD1"
 
-static_assert(std::endian::native == std::endian::little, "the codec writes little-endian words as they lie in memory");
-
-class Writer {
- public:
-  template <class T>
-  void put(T v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    const auto* p = reinterpret_cast<const char*>(&v);
-    out_.append(p, sizeof v);
-  }
-  void put_text(std::string_view s) {
-    put(static_cast<std::uint64_t>(s.size()));
-    out_.append(s.data(), s.size());
-  }
-  std::string take() { return std::move(out_); }
-
- private:
-  std::string out_;
-};
-
-class Reader {
- public:
-  explicit Reader(std::string_view in) : in_(in) {}
-  template <class T>
-  T get(const char* what) {
-    T v;
-    need(sizeof v, what);
-    std::memcpy(&v, in_.data() + pos_, sizeof v);
-    pos_ += sizeof v;
-    return v;
-  }
-  std::string get_text(const char* what) {
-    const auto n = get<std::uint64_t>(what);
-    need(n, what);
-    std::string s(in_.substr(pos_, n));
-    pos_ += n;
-    return s;
-  }
-  // A count of items of at least min_bytes each: refused when the rest cannot hold them.
-  std::uint64_t get_count(const char* what, std::size_t min_bytes) {
-    const auto n = get<std::uint64_t>(what);
-    if (min_bytes > 0 && n > (in_.size() - pos_) / min_bytes)
-      throw std::runtime_error(std::string("run result: ") + what + " count " + std::to_string(n) +
-                               " is more than the buffer holds");
-    return n;
-  }
-  bool done() const { return pos_ == in_.size(); }
-
- private:
-  void need(std::size_t n, const char* what) const {
-    if (n > in_.size() - pos_)
-      throw std::runtime_error(std::string("run result: the buffer ends inside ") + what + " (" +
-                               std::to_string(in_.size()) + " bytes)");
-  }
-  std::string_view in_;
-  std::size_t pos_ = 0;
-};
-
 }  // namespace
 
 std::string encode_run_result(const RunResult& r) {
-  Writer w;
+  ByteWriter w;
   w.put(kMagic);
   w.put(r.wall_s);
   w.put(r.particles);
@@ -111,7 +53,7 @@ std::string encode_run_result(const RunResult& r) {
 }
 
 RunResult decode_run_result(std::string_view bytes) {
-  Reader in(bytes);
+  ByteReader in(bytes, "run result");
   if (in.get<std::uint32_t>("the header") != kMagic)
     throw std::runtime_error("run result: not an encoded run result (wrong header)");
   RunResult r;

@@ -66,6 +66,114 @@ Simulation::Simulation(Particles particles, Domain domain, ContactLaw law, Simul
   setup();
 }
 
+namespace {
+// Why a saved state cannot be resumed under `law`, or "" when it can.
+std::string inconsistency(const SimulationState& s, const ContactLaw& law) {
+  const std::size_t n = s.particles.size();
+  const Particles& p = s.particles;
+  for (std::size_t size : {p.y.size(), p.vx.size(), p.vy.size(), p.theta.size(), p.omega.size(), p.fx.size(),
+                           p.fy.size(), p.torque.size(), p.radius.size(), p.mass.size(), p.inertia.size(), p.id.size(),
+                           p.group.size(), s.external.fx.size(), s.external.fy.size(), s.external.torque.size(),
+                           s.kicks.velocity.size(), s.kicks.spin.size(), s.damping_work.size(), s.x_ref.size(),
+                           s.y_ref.size()})
+    if (size != n) return "per-particle arrays of different lengths";
+  if (s.wall_active.size() != s.walls.size() || s.wall_ref.size() != s.walls.size()) return "wall arrays of different lengths";
+  const PairTopology& t = s.pairs;
+  const std::size_t m = t.size();
+  if (t.j.size() != m || t.shift_x.size() != m || t.shift_y.size() != m || t.i_begin.size() != n + 1 ||
+      t.j_begin.size() != n + 1 || t.j_pairs.size() != m || t.slots.size() != n * t.width)
+    return "a pair list of inconsistent lengths";
+  for (std::size_t k = 0; k < m; ++k)
+    if (t.i[k] < 0 || t.j[k] <= t.i[k] || static_cast<std::size_t>(t.j[k]) >= n) return "a pair of unknown particles";
+  for (std::int32_t slot : t.slots)
+    if ((slot >= 0 ? static_cast<std::size_t>(slot) : static_cast<std::size_t>(~slot)) > m) return "a pair slot out of range";
+  for (std::int32_t k : t.j_pairs)
+    if (k < 0 || static_cast<std::size_t>(k) >= m) return "a pair index out of range";
+  if (s.pair_forces.fx.size() != m + 1 || s.pair_forces.fy.size() != m + 1 || s.pair_forces.shear.size() != m + 1 ||
+      s.pair_forces.moment.size() != m + 1)
+    return "pair forces of another length than the pair list";
+  if (s.history.index() != empty_history(law).index()) return "the history of another contact law";
+  std::string why;
+  std::visit(
+      [&](const auto& h) {
+        std::decay_t<decltype(h)>::for_each_array(h, [&](const auto& a) {
+          if (a.size() != m) why = "a pair history of another length than the pair list";
+        });
+      },
+      s.history);
+  if (!why.empty()) return why;
+  const WallContacts& w = s.wall_contacts;
+  if (w.particle.size() != w.size() || w.shear.size() != w.size() || w.moment.size() != w.size())
+    return "wall contact arrays of different lengths";
+  for (std::size_t k = 0; k < w.size(); ++k)
+    if (w.wall[k] < 0 || static_cast<std::size_t>(w.wall[k]) >= s.walls.size() || w.particle[k] < 0 ||
+        static_cast<std::size_t>(w.particle[k]) >= n)
+      return "a wall contact of an unknown wall or particle";
+  for (const AppliedLoad& l : s.loads)
+    if (l.id < 0 || static_cast<std::size_t>(l.id) >= n) return "a load on an unknown particle";
+  return "";
+}
+}  // namespace
+
+Simulation::Simulation(SimulationState state, ContactLaw law) : law_(std::move(law)) {
+  if (const std::string why = inconsistency(state, law_); !why.empty())
+    throw InputError("a saved simulation state that cannot be resumed: " + why);
+  validate(state.settings);
+  particles_ = std::move(state.particles);
+  domain_ = state.domain;
+  settings_ = state.settings;
+  walls_ = std::move(state.walls);
+  wall_active_.assign(state.wall_active.begin(), state.wall_active.end());
+  wall_ref_ = std::move(state.wall_ref);
+  loads_ = std::move(state.loads);
+  pairs_ = std::move(state.pairs);
+  history_ = std::move(state.history);
+  pair_forces_ = std::move(state.pair_forces);
+  wall_contacts_ = std::move(state.wall_contacts);
+  external_ = std::move(state.external);
+  kicks_ = std::move(state.kicks);
+  damping_work_ = std::move(state.damping_work);
+  x_ref_ = std::move(state.x_ref);
+  y_ref_ = std::move(state.y_ref);
+  rebuild_due_ = state.rebuild_due;
+  step_ = state.step;
+  time_ = state.time;
+  rebuilds_ = state.rebuilds;
+  ledger_ = state.ledger;
+  last_balance_ = state.last_balance;
+  have_balance_ = state.have_balance;
+  failures_ = std::move(state.failures);
+}
+
+SimulationState Simulation::state() const {
+  SimulationState s;
+  s.particles = particles_;
+  s.domain = domain_;
+  s.settings = settings_;
+  s.walls = walls_;
+  s.wall_active.assign(wall_active_.begin(), wall_active_.end());
+  s.wall_ref = wall_ref_;
+  s.loads = loads_;
+  s.pairs = pairs_;
+  s.history = history_;
+  s.pair_forces = pair_forces_;
+  s.wall_contacts = wall_contacts_;
+  s.external = external_;
+  s.kicks = kicks_;
+  s.damping_work = damping_work_;
+  s.x_ref = x_ref_;
+  s.y_ref = y_ref_;
+  s.rebuild_due = rebuild_due_;
+  s.step = step_;
+  s.time = time_;
+  s.rebuilds = rebuilds_;
+  s.ledger = ledger_;
+  s.last_balance = last_balance_;
+  s.have_balance = have_balance_;
+  s.failures = failures_;
+  return s;
+}
+
 std::size_t Simulation::add_wall(Wall w) {
   validate(w);
   walls_.push_back(std::move(w));
@@ -80,7 +188,7 @@ std::size_t Simulation::add_wall(Wall w) {
 void Simulation::set_load(std::int32_t id, Vec2 force, double torque) {
   if (id < 0 || static_cast<std::size_t>(id) >= particles_.size())
     throw InputError("load on particle " + std::to_string(id) + ": no such particle");
-  std::erase_if(loads_, [id](const Load& l) { return l.id == id; });
+  std::erase_if(loads_, [id](const AppliedLoad& l) { return l.id == id; });
   if (force.norm() > 0 || torque != 0) loads_.push_back({id, force, torque});
   external_.any = true;
   setup();  // F_n must include the load before the next half kick
@@ -204,7 +312,7 @@ void Simulation::evaluate_forces(bool update_history) {
 void Simulation::apply_external_forces(bool update_history) {
   if (!loads_.empty()) {
     const auto index = particles_.index_of_id();
-    for (const Load& l : loads_) {
+    for (const AppliedLoad& l : loads_) {
       const auto q = static_cast<std::size_t>(index[static_cast<std::size_t>(l.id)]);
       external_.fx[q] += l.force.x();
       external_.fy[q] += l.force.y();

@@ -18,24 +18,21 @@
 #include "engine/core/thread_split.hpp"
 #include "engine/core/particles.hpp"
 #include "engine/core/wall.hpp"
+#include "engine/core/simulation_state.hpp"
 #include "engine/core/wall_contacts.hpp"
 
 namespace dem {
 
-struct SimulationSettings {
-  double dt = 0.0;               // time step (s); must not exceed the critical step
-  double local_damping = 0.7;    // PFC local damping coefficient
-  double skin = 0.0;             // Verlet skin (m): pairs closer than this are listed
-  double thickness = 1.0;        // out-of-plane length L (m)
-  int resort_every = 20;         // reorder particles by cell every this many rebuilds (0 = never)
-  int health_interval = 1000;    // steps between NaN / energy-jump checks
-  double energy_jump_tolerance = 0.5;  // unexplained energy gain, relative, that stops a run
-  int threads = 1;               // threads of the parallel regions (results do not depend on it)
-};
-
 class Simulation {
  public:
   Simulation(Particles particles, Domain domain, ContactLaw law, SimulationSettings settings);
+  // Resumes a saved state (state()) under its law: the next steps are bit for bit those the
+  // saved simulation would have taken. state.settings.threads may differ from the saved run's.
+  // InputError when the state is inconsistent (array sizes, a history of another law).
+  Simulation(SimulationState state, ContactLaw law);
+
+  // Everything the next steps depend on (simulation_state.hpp).
+  SimulationState state() const;
 
   // Walls. Indices are stable; a removed wall stops touching particles.
   std::size_t add_wall(Wall w);
@@ -141,12 +138,7 @@ class Simulation {
   double last_balance_ = 0.0;
   bool have_balance_ = false;
   std::vector<BondFailure> failures_;
-  struct Load {
-    std::int32_t id;
-    Vec2 force;
-    double torque;
-  };
-  std::vector<Load> loads_;
+  std::vector<AppliedLoad> loads_;
 };
 
 }  // namespace dem

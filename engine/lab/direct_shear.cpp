@@ -2,7 +2,9 @@
 
 #include "engine/lab/curve_landmarks.hpp"
 #include "engine/lab/loading_control.hpp"
+#include "engine/lab/shear_stage.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cmath>
@@ -10,6 +12,8 @@
 
 #include "common/errors.hpp"
 #include "common/format.hpp"
+#include "common/schema_json.hpp"
+#include "common/stable_hash.hpp"
 #include "engine/lab/echelon_joints.hpp"
 #include "engine/lab/platen_loading.hpp"
 #include "engine/lab/quasi_static.hpp"
@@ -18,14 +22,8 @@
 namespace dem::lab {
 namespace {
 
-// The walls of the split shear box (docs/study.md has the picture): #1 top (servo on the
-// normal stress), #4 bottom (fixed), #2 left side of the upper half and #3 right side of the
-// lower half, which move towards each other. All frictionless, so that the shear force
+// The shear box (docs/study.md has the picture): all walls frictionless, so that the shear force
 // passes through the rock and the normal walls carry only normal load.
-struct ShearBox {
-  std::size_t top, bottom, upper, lower;  // #1, #4, and the side walls #2, #3 that shear
-};
-
 ShearBox add_shear_box(Simulation& sim, const DirectShearSpec& spec, const MicroParams& p, double max_speed) {
   const double w = spec.width, h = spec.height;
   const Vec2 inside(0.5 * w, 0.5 * h);
@@ -142,6 +140,45 @@ void validate(const DirectShearSpec& s, const std::string& where) {
   }
 }
 
+namespace {
+
+// The inputs a checkpoint belongs to.
+std::string fingerprint(const MicroParams& p, const DirectShearSpec& spec, const LabSettings& s, std::uint64_t seed) {
+  return stable_hash(to_json(p).dump() + schema::to_json(direct_shear_schema(), spec).dump() +
+                     schema::to_json(lab_settings_schema(), s).dump() + std::to_string(seed));
+}
+
+// The specimen in its box, consolidated under the normal stress: the stage at the start of shear.
+ShearStage consolidated_stage(const MicroParams& p, const DirectShearSpec& spec, const LabSettings& s, std::uint64_t seed,
+                              const RunContext& context, const std::vector<JointSegment>& joints) {
+  Sample sample = make_sample(sample_spec(spec.width, spec.height, spec.packing, p.density, seed), context.cache_dir,
+                              context.threads);
+  ShearStage st;
+  DirectShearResult& r = st.result;
+  if (!sample.note.empty()) r.warnings.push_back(sample.note);
+  r.joint_particles = static_cast<std::int64_t>(
+      mark_joint_particles(sample.particles, joints, 0.5 * spec.joint_thickness_dmin * spec.packing.sizes.d_min()));
+  const double L = spec.packing.thickness;
+  st.sim = make_rock_simulation(std::move(sample.particles), p, {spec.alpha, L, context.threads}, s);
+  Simulation& sim = *st.sim;
+  r.particles = static_cast<std::int64_t>(sim.particles().size());
+  r.bonds = static_cast<std::int64_t>(sim.bond_count());
+  st.box = add_shear_box(sim, spec, p, 2.0 * s.loading_speed);
+
+  // Consolidation: the servo brings the normal stress to its target before shearing.
+  for (int k = 0; k < 200; ++k) {
+    sim.advance(s.record_every);
+    const double sn = sim.wall(st.box.top).normal_stress(L);
+    if (std::fabs(sn - spec.normal_stress) < 0.01 * spec.normal_stress && k >= 5) break;
+  }
+  st.dilation0 = sim.wall(st.box.top).displacement.y();
+  st.failures_before = static_cast<std::int64_t>(sim.failures().size());
+  st.control = LoadingController(s, st.failures_before).state();
+  return st;
+}
+
+}  // namespace
+
 DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& spec, const LabSettings& s,
                                    std::uint64_t seed, const RunContext& context) {
   validate(spec);
@@ -149,77 +186,73 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
   validate(p);
   check_alpha(spec.alpha, p.contact.bond.alpha_critical, "direct shear");
   const auto t0 = std::chrono::steady_clock::now();
-  Sample sample = make_sample(sample_spec(spec.width, spec.height, spec.packing, p.density, seed), context.cache_dir,
-                              context.threads);
-
   const EchelonGeometry g = echelon_geometry(spec);
   const std::vector<JointSegment> joints = echelon_joints(g);
-  DirectShearResult r;
-  if (!sample.note.empty()) r.warnings.push_back(sample.note);
-  r.joint_particles = static_cast<std::int64_t>(
-      mark_joint_particles(sample.particles, joints, 0.5 * spec.joint_thickness_dmin * spec.packing.sizes.d_min()));
-
+  const CheckpointHooks& checkpoint = context.checkpoint;
+  const bool resumed = !checkpoint.resume.empty();
+  const std::string inputs = resumed || checkpoint.offered() ? fingerprint(p, spec, s, seed) : "";
+  ShearStage st = resumed ? decode_shear_stage(checkpoint.resume, inputs,
+                                               rock_contact_law(p, spec.alpha), context.threads)
+                          : consolidated_stage(p, spec, s, seed, context, joints);
+  Simulation& sim = *st.sim;
+  DirectShearResult& r = st.result;
+  const ShearBox box = st.box;
   const double L = spec.packing.thickness;
-  auto sim = make_rock_simulation(std::move(sample.particles), p, {spec.alpha, L, context.threads}, s);
-  r.particles = static_cast<std::int64_t>(sim->particles().size());
-  r.bonds = static_cast<std::int64_t>(sim->bond_count());
-  const ShearBox box = add_shear_box(*sim, spec, p, 2.0 * s.loading_speed);
-
-  // Consolidation: the servo brings the normal stress to its target before shearing.
-  for (int k = 0; k < 200; ++k) {
-    sim->advance(s.record_every);
-    const double sn = sim->wall(box.top).normal_stress(L);
-    if (std::fabs(sn - spec.normal_stress) < 0.01 * spec.normal_stress && k >= 5) break;
-  }
-  const double dilation0 = sim->wall(box.top).displacement.y();
-  const std::size_t failures_before = sim->failures().size();
 
   const double sense = spec.shear_sense;
-  LoadingController control(s, static_cast<std::int64_t>(failures_before));
-  // Stretches of constant speed: the shear displacement of a failure is that at its stretch's
-  // start plus speed x time since then (with fixed loading one stretch from the start of shear).
-  struct Stretch {
-    double t0, d0, speed;
-  };
-  std::vector<Stretch> stretches;
+  LoadingController control(s, st.failures_before);
+  control.restore(st.control);
   auto move_walls = [&](double speed, double displacement) {
-    sim->wall(box.upper).velocity = Vec2(0.5 * sense * speed, 0);
-    sim->wall(box.lower).velocity = Vec2(-0.5 * sense * speed, 0);
-    if (stretches.empty() || stretches.back().speed != speed) stretches.push_back({sim->time(), displacement, speed});
+    sim.wall(box.upper).velocity = Vec2(0.5 * sense * speed, 0);
+    sim.wall(box.lower).velocity = Vec2(-0.5 * sense * speed, 0);
+    if (st.stretches.empty() || st.stretches.back().speed != speed) st.stretches.push_back({sim.time(), displacement, speed});
   };
-  move_walls(control.speed(), 0.0);
+  if (!resumed) move_walls(control.speed(), 0.0);
+  if (resumed && checkpoint.resumed) checkpoint.resumed(r.curve.empty() ? 0.0 : r.curve.back().displacement, sim.step());
   const double max_displacement = s.max_strain * spec.width;
   const double w = spec.residual_window;
-  CurveLandmarks marks;
-  bool peak_written = false;
+  CurveLandmarks& marks = st.marks;
+  // A snapshot's files, each listed once (a resumed run may rewrite some of a snapshot it had
+  // begun before it stopped).
+  auto snapshot = [&](const SnapshotPoint& at) {
+    for (auto& path : context.snapshot(sim, at))
+      if (std::find(r.artifacts.begin(), r.artifacts.end(), path) == r.artifacts.end()) r.artifacts.push_back(std::move(path));
+  };
   // Periodic snapshots (RunContext::snapshot_every): the next share of the strain limit due.
   const double every = context.snapshot ? context.snapshot_every : 0.0;
-  int next_share = 1;
+  bool first = true;
   while (true) {
-    sim->advance(s.record_every);
-    const Wall& a = sim->wall(box.upper);
-    const Wall& b = sim->wall(box.lower);
+    // A checkpoint is the state between two curve points: the top of this loop.
+    if (checkpoint.offered() && !(first && resumed) && checkpoint.due()) {
+      st.control = control.state();
+      const double before = st.wall_s;
+      st.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      checkpoint.save(encode_shear_stage(st, inputs));
+      st.wall_s = before;
+    }
+    first = false;
+    sim.advance(s.record_every);
+    const Wall& a = sim.wall(box.upper);
+    const Wall& b = sim.wall(box.lower);
     ShearPoint pt;
     pt.displacement = sense * (a.displacement.x() - b.displacement.x());
     pt.shear_stress = 0.5 * (a.normal_force() + b.normal_force()) / (spec.width * L);
-    pt.normal_stress = sim->wall(box.top).normal_stress(L);
-    pt.dilation = sim->wall(box.top).displacement.y() - dilation0;
-    pt.failures = failure_counts(*sim);
+    pt.normal_stress = sim.wall(box.top).normal_stress(L);
+    pt.dilation = sim.wall(box.top).displacement.y() - st.dilation0;
+    pt.failures = failure_counts(sim);
     r.curve.push_back(pt);
     if (context.progress) context.progress({pt.displacement, pt.shear_stress, pt.failures.total()});
     marks.add(pt.displacement, pt.shear_stress, pt.failures.total(), control.speed());
     const bool past_peak = marks.cracked && pt.displacement > marks.peak_x;
-    if (past_peak && !peak_written && pt.shear_stress < 0.97 * marks.peak_stress && context.snapshot) {
-      auto paths = context.snapshot(*sim, {"peak", pt.displacement});
-      r.artifacts.insert(r.artifacts.end(), paths.begin(), paths.end());
-      peak_written = true;
+    if (past_peak && !st.peak_written && pt.shear_stress < 0.97 * marks.peak_stress && context.snapshot) {
+      snapshot({"peak", pt.displacement});
+      st.peak_written = true;
     }
-    if (every > 0 && next_share * every < 1.0 - 1e-9 && pt.displacement >= next_share * every * max_displacement) {
+    if (every > 0 && st.next_share * every < 1.0 - 1e-9 && pt.displacement >= st.next_share * every * max_displacement) {
       char label[32];
-      std::snprintf(label, sizeof label, "at_%gpct", 100.0 * every * next_share);
-      auto paths = context.snapshot(*sim, {label, pt.displacement, true});
-      r.artifacts.insert(r.artifacts.end(), paths.begin(), paths.end());
-      while (pt.displacement >= next_share * every * max_displacement) ++next_share;
+      std::snprintf(label, sizeof label, "at_%gpct", 100.0 * every * static_cast<double>(st.next_share));
+      snapshot({label, pt.displacement, true});
+      while (pt.displacement >= st.next_share * every * max_displacement) ++st.next_share;
     }
     // Residual stage: past the peak, the mean stress of the last window of displacement is
     // within the tolerance of the window before it.
@@ -235,20 +268,17 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
       r.residual_stress = mean_over(r.curve, pt.displacement - w, pt.displacement);
       break;
     }
-    if (control.adaptive()) move_walls(control.update(sim->max_bond_utilisation(), pt.failures.total()), pt.displacement);
+    if (control.adaptive()) move_walls(control.update(sim.max_bond_utilisation(), pt.failures.total()), pt.displacement);
   }
-  if (context.snapshot) {
-    auto paths = context.snapshot(*sim, {"end", r.curve.empty() ? 0.0 : r.curve.back().displacement});
-    r.artifacts.insert(r.artifacts.end(), paths.begin(), paths.end());
-  }
+  if (context.snapshot) snapshot({"end", r.curve.empty() ? 0.0 : r.curve.back().displacement});
 
-  r.failures.assign(sim->failures().begin() + static_cast<std::ptrdiff_t>(failures_before), sim->failures().end());
-  r.final_failures = failure_counts(*sim);
+  r.failures.assign(sim.failures().begin() + static_cast<std::ptrdiff_t>(st.failures_before), sim.failures().end());
+  r.final_failures = failure_counts(sim);
   std::size_t k = 0;
   for (const BondFailure& f : r.failures) {
-    while (k + 1 < stretches.size() && stretches[k + 1].t0 <= f.time) ++k;
-    const Stretch& st = stretches[k];
-    r.failure_displacement.push_back(st.d0 + st.speed * (f.time - st.t0));
+    while (k + 1 < st.stretches.size() && st.stretches[k + 1].t0 <= f.time) ++k;
+    const ShearStretch& stretch = st.stretches[k];
+    r.failure_displacement.push_back(stretch.d0 + stretch.speed * (f.time - stretch.t0));
   }
   r.bridges = measure_bridges(r.failures, rock_bridges(joints), g.axis_y);
   // Quasi-static check at the peak (docs/speed-accuracy.md): shear strain rate = speed / height.
@@ -259,9 +289,9 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
                                           r.peak_stress);
   r.inertial_number = check.inertial_number;
   if (!check.quasi_static) r.warnings.push_back(check.message);
-  r.steps = sim->step();
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return r;
+  r.steps = sim.step();
+  r.wall_s = st.wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return std::move(st.result);
 }
 
 LabResult to_lab_result(const DirectShearResult& d) {

@@ -6,6 +6,7 @@
 // tolerance, which calibrate, study and `dem lab` use by default (campaigns/converged/).
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -61,6 +62,22 @@ struct ProgressPoint {
 };
 using ProgressHook = std::function<void(const ProgressPoint&)>;
 
+// Checkpoints of a long test (the direct shear): offered at every curve point, resumed from at
+// the start. A run resumed from a checkpoint gives the bits of one that never stopped. Tests
+// that finish in seconds offer none and ignore `resume`.
+struct CheckpointHooks {
+  std::function<bool()> due;                  // asked at each curve point: save one now?
+  std::function<void(std::string)> save;      // the encoded state of the test at this point
+  std::string resume;                         // an encoded state to resume from ("" = from the start)
+  std::function<void(double x, std::int64_t step)> resumed;  // told where a resumed run goes on from
+  bool offered() const { return due && save; }
+};
+
+// A checkpoint that cannot be resumed (cut, foreign, or of other inputs): start from zero.
+struct CheckpointRefused : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 // How a run is executed, as opposed to what it computes: none of these change a result.
 struct RunContext {
   int threads = 1;            // threads inside the run (the simulation's parallel regions)
@@ -68,6 +85,7 @@ struct RunContext {
   SnapshotHook snapshot;      // field snapshots, if any
   double snapshot_every = 0;  // direct shear: a snapshot also every this share of the strain limit (0: peak and end only)
   ProgressHook progress;      // progress reports, if any
+  CheckpointHooks checkpoint; // checkpoints, if any
 };
 
 // Per-type bond failure counts at one moment, with the paper's two types (section 4, Figs 4

@@ -37,6 +37,19 @@ class LoadingController {
   // measuring it).
   bool adaptive() const { return adaptive_; }
 
+  // What changes as the test runs (for checkpoints); the rest follows from the settings.
+  struct State {
+    std::int64_t failures = 0;
+    std::int64_t since_failure = 0;
+    double speed = 0;
+  };
+  State state() const { return {failures_, since_failure_, speed_}; }
+  void restore(const State& s) {
+    failures_ = s.failures;
+    since_failure_ = static_cast<int>(s.since_failure);
+    speed_ = s.speed;
+  }
+
  private:
   bool adaptive_;
   double reference_, largest_, slow_, fast_;

@@ -20,6 +20,8 @@ double bonding_gap(const BondingRule& rule, const std::vector<double>& sorted_ga
   return rule.gap * d_mean;
 }
 
+RockContactLaw rock_contact_law(const MicroParams& p, double alpha) { return RockContactLaw(contact_params(p, alpha), true); }
+
 std::unique_ptr<Simulation> make_rock_simulation(Particles particles, const MicroParams& p, const RockSpecimen& specimen,
                                                  const LabSettings& s,
                                                  const std::function<bool(std::int32_t, std::int32_t)>& may_bond) {
@@ -42,7 +44,7 @@ std::unique_ptr<Simulation> make_rock_simulation(Particles particles, const Micr
   set.thickness = specimen.thickness;
   set.threads = specimen.threads;
   auto sim = std::make_unique<Simulation>(std::move(particles), Domain::open(),
-                                          RockContactLaw(contact_params(p, specimen.alpha), true), set);
+                                          rock_contact_law(p, specimen.alpha), set);
   std::vector<double> gaps;
   if (p.bonding.contacts == BondContacts::coordination) gaps = sim->pair_gaps(bondable);
   sim->install_bonds(bonding_gap(p.bonding, gaps, rock, d_mean), bondable);

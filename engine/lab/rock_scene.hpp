@@ -19,6 +19,10 @@ struct RockSpecimen {
   int threads = 1;
 };
 
+// The contact law of a rock specimen: the particle contact and bonds of the micro-parameters,
+// weathered by alpha (a fraction, Eq. 1).
+RockContactLaw rock_contact_law(const MicroParams& p, double alpha);
+
 // may_bond: by persistent id; default: both particles are rock (not joint).
 std::unique_ptr<Simulation> make_rock_simulation(Particles particles, const MicroParams& p, const RockSpecimen& specimen,
                                                  const LabSettings& s,

@@ -13,3 +13,6 @@ dem_add_test_suite(engine_model_version_tests LABEL unit
 dem_add_test_suite(engine_bonded_pair_tests LABEL verification
   SOURCES bonded_pair_test.cpp
   LIBS dem_engine)
+dem_add_test_suite(engine_checkpoint_tests LABEL unit
+  SOURCES checkpoint_test.cpp
+  LIBS dem_engine)

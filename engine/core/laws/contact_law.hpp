@@ -36,6 +36,9 @@ concept ContactLawModel = requires(const L law, typename L::History& h, const ty
   h.resize(k);
   h.copy_entry(k, ch, k, true);
   { ch.must_persist(k) } -> std::same_as<bool>;
+  // Every per-pair array of the history, for checkpoints (simulation_state.hpp).
+  L::History::for_each_array(h, [](auto&) {});
+  L::History::for_each_array(ch, [](const auto&) {});
   law.compute(in, h, out, k, k, tally);
   { law.stored_energy(in, ch) } -> std::same_as<double>;
   // Raises kt (N/m) and kr (N m/rad) of every particle to the stiffest contact it can have

@@ -31,6 +31,12 @@ struct HookeHistory {
     xi_y[dst] = sign * src.xi_y[s];
   }
   bool must_persist(std::size_t k) const { return xi_x[k] != 0.0 || xi_y[k] != 0.0; }
+  // f(array) for every per-pair array (checkpoints save them in this order).
+  template <class H, class F>
+  static void for_each_array(H& h, F&& f) {
+    f(h.xi_x);
+    f(h.xi_y);
+  }
 };
 
 class HookeHistoryLaw {

@@ -43,6 +43,12 @@ struct RockHistory {
     return state[k] != BondState::none || shear_p[k] != 0.0 || moment_p[k] != 0.0;
   }
   BondConstants bond_constants(std::size_t k) const;
+  // f(array) for every per-pair array (checkpoints save them in this order).
+  template <class H, class F>
+  static void for_each_array(H& h, F&& f) {
+    f(h.shear_p), f(h.moment_p), f(h.state), f(h.overlap0), f(h.shear_b), f(h.moment_b);
+    f(h.kn_b), f(h.ks_b), f(h.km_b), f(h.r_cb), f(h.r_tb), f(h.inv_shear_scale), f(h.inv_rolling_scale);
+  }
 };
 
 class RockContactLaw {
