@@ -85,6 +85,7 @@ class ByteReader {
     return n;
   }
   bool done() const { return pos_ == in_.size(); }
+  std::size_t position() const { return pos_; }  // bytes read so far
   [[noreturn]] void fail(const std::string& message) const { throw std::runtime_error(what_ + ": " + message); }
 
  private:

@@ -53,7 +53,9 @@ store::RunResult to_run_result(const lab::LabResult& r, int threads, const std::
     std::transform(a.kind.begin(), a.kind.end(), a.kind.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (a.kind.empty()) a.kind = "file";
     std::error_code ec;
-    const auto abs = std::filesystem::absolute(p, ec), base = std::filesystem::absolute(db_dir, ec);
+    // A database given without a folder ("db.sqlite") lies in the working directory.
+    const auto abs = std::filesystem::absolute(p, ec).lexically_normal();
+    const auto base = std::filesystem::absolute(db_dir.empty() ? std::filesystem::path(".") : db_dir, ec).lexically_normal();
     const auto rel = abs.lexically_relative(base);
     a.path = !rel.empty() && rel.native().rfind("..", 0) != 0 ? rel.string() : abs.string();
     out.artifacts.push_back(std::move(a));

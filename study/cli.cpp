@@ -125,6 +125,7 @@ struct SweepArgs {
   bool fields = false, json = false, dry_run = false, accept_unmet = false, quiet = false;
   double stale_after = store::QueuePolicy{}.stale_after_s, heartbeat = store::QueuePolicy{}.heartbeat_s;
   double snapshot_every = 0;  // percent of the strain limit; 0: peak and end only
+  double checkpoint_every = 5;  // minutes of computing between checkpoints of a run; 0: none
 };
 
 int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::ostream& err) {
@@ -193,12 +194,15 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
                                          : a.cache_dir;
   if (a.fields) site.field_root = (db_dir(a.db) / "fields" / plan.campaign_name).string();
   site.snapshot_every = a.snapshot_every / 100;
+  if (a.checkpoint_every > 0) site.checkpoint_dir = (db_dir(a.db) / "checkpoints").string();
+  site.checkpoint_every_s = 60 * a.checkpoint_every;
   if (in_job && ctx.cluster->rank() > 0) {
     ServeSweepOptions serve;
     serve.site = site;
     serve.artifacts = a.artifacts == "send" ? ArtifactRoute::send : ArtifactRoute::shared;
     if (serve.artifacts == ArtifactRoute::send && a.cache_dir.empty())
       serve.site.cache_dir = (std::filesystem::temp_directory_path() / "dem-sample-cache").string();
+    if (serve.artifacts == ArtifactRoute::send) serve.site.checkpoint_dir.clear();  // this node may not see the folder
     serve.stop = ctx.stop;
     serve_sweep(*ctx.cluster, plan.runs, ctx.backend.run, serve);
     return 0;
@@ -228,6 +232,8 @@ int do_sweep(const SweepArgs& a, const CliContext& ctx, std::ostream& out, std::
   options.cache_dir = site.cache_dir;
   options.field_root = site.field_root;
   options.snapshot_every = site.snapshot_every;
+  options.checkpoint_dir = site.checkpoint_dir;
+  options.checkpoint_every_s = site.checkpoint_every_s;
 
   err << "study: campaign " << plan.campaign_name << " (id " << campaign_id << "), scale "
       << (plan.scale.empty() ? "base" : plan.scale) << ", parameters " << plan.parameters_source << ": "
@@ -300,6 +306,11 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
                     "with --fields: a VTK snapshot also every PERCENT of the strain limit (in fields.pvd beside the "
                     "peak and end ones; 0: those two only)")
       ->check(CLI::Range(0.0, 100.0));
+  sweep->add_option("--checkpoint-every", sw.checkpoint_every,
+                    "minutes of computing between checkpoints of a long run (direct shear), in DB_DIR/checkpoints; an "
+                    "interrupted run resumes from its last one, bit for bit (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
   sweep->add_flag("--json", sw.json, "print the sweep report as JSON on stdout");
   sweep->add_flag("--dry-run", sw.dry_run, "print the plan (run keys) and stop; nothing is written");
   sweep->add_option("--stale-after", sw.stale_after, "seconds without heartbeat after which a running run is taken over")

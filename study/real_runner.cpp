@@ -20,10 +20,13 @@ namespace {
 // plan.field_dir/fields.pvd with the test's abscissa (the shear displacement) as time and alpha,
 // seed and that abscissa in every file's field data; the four pictures and their 2x2 grid at
 // the peak and the end only, as plan.field_dir/<label>_*.
-lab::SnapshotHook snapshot_hook(const RunPlan& plan) {
+lab::SnapshotHook snapshot_hook(const RunPlan& plan, bool resumed) {
   if (plan.field_dir.empty()) return {};
   const std::string prefix = "alpha = " + format_number(plan.alpha_percent) + "%, seed " + std::to_string(plan.seed);
-  auto pvd = std::make_shared<fields::PvdCollection>((std::filesystem::path(plan.field_dir) / "fields.pvd").string());
+  const std::string pvd_path = (std::filesystem::path(plan.field_dir) / "fields.pvd").string();
+  // A resumed run goes on with the collection it had begun; a run from the start begins a new one.
+  auto pvd = std::make_shared<fields::PvdCollection>(resumed ? fields::PvdCollection::resumed(pvd_path)
+                                                             : fields::PvdCollection(pvd_path));
   fields::VtkOptions vtk;
   vtk.field_values = {{"alpha_percent", plan.alpha_percent}, {"seed", static_cast<double>(plan.seed)}};
   const std::string abscissa = plan.setup.test == "direct_shear" ? "shear_displacement" : "strain";
@@ -32,14 +35,13 @@ lab::SnapshotHook snapshot_hook(const RunPlan& plan) {
     fields::VtkOptions o = vtk;
     o.field_values.emplace_back(abscissa, at.x);
     std::vector<std::string> paths = fields::write_snapshot_vtk(sim, stem, o).all();
-    const bool first = pvd->datasets().empty();
     pvd->add(at.x, paths);
     if (!at.periodic) {
       fields::PictureOptions options;
       options.title = prefix + ", " + at.label;
       for (auto& p : fields::write_snapshot_pictures(sim, stem, options)) paths.push_back(std::move(p));
     }
-    if (first) paths.push_back(pvd->path());
+    paths.push_back(pvd->path());  // with every snapshot: the test lists each file once
     return paths;
   };
 }
@@ -51,7 +53,7 @@ LabBackend engine_backend() {
   b.name = "the lab registry";
   b.run = [](const RunPlan& plan, const lab::RunContext& context) {
     lab::RunContext c = context;
-    c.snapshot = snapshot_hook(plan);
+    c.snapshot = snapshot_hook(plan, !context.checkpoint.resume.empty());
     return lab::lab_test(plan.setup.test, "study").run(plan.micro, plan.setup.spec, plan.setup.lab, plan.seed, c);
   };
   return b;

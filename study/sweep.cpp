@@ -16,6 +16,7 @@
 #include "common/code_identity.hpp"
 #include "common/format.hpp"
 #include "common/stable_hash.hpp"
+#include "runs/checkpoint_file.hpp"
 #include "runs/lab_record.hpp"
 
 namespace dem::study {
@@ -144,6 +145,52 @@ store::RunRequest run_request(const RunPlan& plan, std::int64_t campaign_id, con
   return r;
 }
 
+namespace {
+
+runs::CheckpointOwner checkpoint_owner(const RunPlan& plan) { return {plan.run_key, to_json(code_identity()).dump()}; }
+
+void remove_checkpoint(const std::string& folder, const std::string& run_key) {
+  if (folder.empty()) return;
+  std::error_code ignored;
+  std::filesystem::remove(runs::checkpoint_path(folder, run_key), ignored);
+}
+
+// The run's checkpoints: the saved state to resume from, if any is there and whole, and a save
+// every checkpoint_every_s and at a stop. A checkpoint that cannot be written costs only the
+// resume: the run goes on and says so.
+void add_checkpoints(const RunPlan& plan, const PlannedRunSite& site, lab::RunContext& context) {
+  if (site.checkpoint_dir.empty()) return;
+  const std::filesystem::path path = runs::checkpoint_path(site.checkpoint_dir, plan.run_key);
+  const runs::CheckpointOwner owner = checkpoint_owner(plan);
+  const auto note = [note = site.note](const std::string& text) {
+    if (note) note(text);
+  };
+  runs::LoadedCheckpoint loaded = runs::read_checkpoint(path, owner);
+  if (loaded.payload) {
+    context.checkpoint.resume = std::move(*loaded.payload);
+  } else if (!loaded.refused.empty()) {
+    note("run " + plan.run_key + ": its checkpoint is not used (" + loaded.refused + "); it starts from zero");
+    remove_checkpoint(site.checkpoint_dir, plan.run_key);
+  }
+  auto last = std::make_shared<Clock::time_point>(Clock::now());
+  context.checkpoint.due = [last, every = site.checkpoint_every_s, stop = site.stop] {
+    return (stop && stop->load()) || seconds_since(*last) >= every;
+  };
+  context.checkpoint.save = [path, owner, last, note, key = plan.run_key](std::string bytes) {
+    try {
+      runs::write_checkpoint(path, owner, bytes);
+    } catch (const std::exception& e) {
+      note("run " + key + ": checkpoint not written (" + e.what() + ")");
+    }
+    *last = Clock::now();
+  };
+  context.checkpoint.resumed = [note, key = plan.run_key](double x, std::int64_t step) {
+    note("run " + key + " resumed from its checkpoint at x = " + format_number(x, 4) + ", step " + std::to_string(step));
+  };
+}
+
+}  // namespace
+
 store::RunResult run_planned(const RunPlan& planned, const LabRunner& runner, const PlannedRunSite& site,
                              const lab::ProgressHook& progress) {
   RunPlan plan = planned;
@@ -154,7 +201,22 @@ store::RunResult run_planned(const RunPlan& planned, const LabRunner& runner, co
   context.cache_dir = site.cache_dir;
   context.snapshot_every = site.snapshot_every;
   context.progress = progress;
-  return runs::to_run_result(runner(plan, context), site.threads, site.db_dir);
+  add_checkpoints(plan, site, context);
+  try {
+    try {
+      return runs::to_run_result(runner(plan, context), site.threads, site.db_dir);
+    } catch (const lab::CheckpointRefused& e) {
+      if (site.note) site.note("run " + plan.run_key + ": its checkpoint is not used (" + e.what() + "); it starts from zero");
+      remove_checkpoint(site.checkpoint_dir, plan.run_key);
+      context.checkpoint.resume.clear();
+      return runs::to_run_result(runner(plan, context), site.threads, site.db_dir);
+    }
+  } catch (const store::RunInterrupted&) {
+    throw;  // the checkpoint stays: the next sweep resumes from it
+  } catch (...) {
+    remove_checkpoint(site.checkpoint_dir, plan.run_key);  // a failure is reproducible: the next attempt starts from zero
+    throw;
+  }
 }
 
 SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std::vector<RunPlan>& runs,
@@ -174,14 +236,18 @@ SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std:
     const auto state = db.run_state(r.run_key);
     if (!state) db.enqueue_run(run_request(r, campaign_id, parameters_source));
     if (state != std::optional<std::string>("complete")) ++todo;
+    else remove_checkpoint(options.checkpoint_dir, r.run_key);  // left by a crash after recording: never read again
   }
   int cores = options.jobs > 0 ? options.jobs : options.cores;
   if (cores <= 0) cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   report.workers = options.coordinator ? WorkerPlan{options.coordinator->slots(), std::max(1, options.threads_per_run)}
                                        : plan_workers(todo, cores);
   const int threads = report.workers.threads_per_run;
-  const PlannedRunSite where{threads, options.cache_dir, options.field_root,
-                             std::filesystem::path(db.path()).parent_path(), options.snapshot_every};
+  PlannedRunSite where{threads, options.cache_dir, options.field_root, std::filesystem::path(db.path()).parent_path(),
+                       options.snapshot_every};
+  where.checkpoint_dir = options.checkpoint_dir;
+  where.checkpoint_every_s = options.checkpoint_every_s;
+  where.stop = options.stop;
 
   ProgressSettings progress;
   progress.mode = options.progress ? options.progress_mode : ProgressMode::none;
@@ -191,6 +257,7 @@ SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std:
   progress.step = options.progress_step;
   progress.columns = options.progress_columns;
   Reporter reporter(options.progress, progress);
+  where.note = [&](const std::string& text) { reporter.note(text); };
   const auto stopped = [&] { return options.stop && options.stop->load(); };
   std::vector<store::QueueJob> jobs;
   for (std::size_t k = 0; k < runs.size(); ++k) {
@@ -222,6 +289,7 @@ SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std:
     status.outcome = r.outcome;
     status.error = r.error;
     status.wall_s = r.wall_s;
+    if (r.outcome == RunOutcome::complete) remove_checkpoint(where.checkpoint_dir, runs[k].run_key);  // recorded: no resume needed
     switch (r.outcome) {
       case RunOutcome::already_complete:
         reporter.skip(k, runs[k], "already complete (run " + std::to_string(r.claim.run_id) + "):");

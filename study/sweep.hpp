@@ -46,6 +46,8 @@ struct SweepOptions {
   std::string field_root;      // non-empty: each run writes VTK/PNG fields to field_root/<run_key>
   double snapshot_every = 0;   // with field_root: a VTK snapshot also every this share of the strain limit
   std::string cache_dir;       // sample cache ("" = none)
+  std::string checkpoint_dir;  // checkpoints of long runs ("" = none; PlannedRunSite)
+  double checkpoint_every_s = 300;
   // A cluster job's rank 0: the runs go to its ranks, one at a time each, with threads_per_run
   // threads; claims, heartbeats and results stay here. nullptr: workers in this process.
   cluster::Coordinator* coordinator = nullptr;
@@ -60,6 +62,13 @@ struct PlannedRunSite {
   std::string cache_dir, field_root;
   std::filesystem::path db_dir;
   double snapshot_every = 0;  // a VTK snapshot also every this share of the strain limit (0: peak and end)
+  // Checkpoints (tests that offer them: the direct shear): each run saves its state to
+  // checkpoint_dir/<run_key>.ckpt every checkpoint_every_s of computing and when `stop` is set,
+  // and resumes from it; "" = none. The sweep removes the file once the run is recorded.
+  std::string checkpoint_dir;
+  double checkpoint_every_s = 300;
+  const std::atomic<bool>* stop = nullptr;
+  std::function<void(const std::string&)> note;  // messages about checkpoints (resumed, refused, not written)
 };
 
 // Runs one planned test as the sweep records it, on this process: the same function on rank 0

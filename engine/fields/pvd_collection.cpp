@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
 
 #include "engine/fields/vtk_writer.hpp"
 
@@ -22,6 +26,36 @@ std::string xml_escaped(const std::string& s) {
     }
   }
   return out;
+}
+
+std::string xml_unescaped(const std::string& s) {
+  std::string out;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (s[k] != '&') {
+      out += s[k];
+      continue;
+    }
+    bool known = false;
+    for (const auto& [entity, c] : {std::pair<const char*, char>{"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&quot;", '"'}})
+      if (s.compare(k, std::strlen(entity), entity) == 0) {
+        out += c;
+        k += std::strlen(entity) - 1;
+        known = true;
+        break;
+      }
+    if (!known) throw std::runtime_error("an unknown XML entity in '" + s + "'");
+  }
+  return out;
+}
+
+// The value of attribute `name` in an element's text.
+std::string attribute(const std::string& element, const std::string& name) {
+  const std::string key = " " + name + "=\"";
+  const auto at = element.find(key);
+  if (at == std::string::npos) throw std::runtime_error("a DataSet without " + name);
+  const auto begin = at + key.size(), end = element.find('"', begin);
+  if (end == std::string::npos) throw std::runtime_error("a DataSet with an unterminated " + name);
+  return xml_unescaped(element.substr(begin, end - begin));
 }
 
 std::string number(double v) {
@@ -51,6 +85,40 @@ std::string pvd_document(const std::vector<PvdDataSet>& datasets) {
   return s;
 }
 
+std::vector<PvdDataSet> read_pvd_document(const std::string& text) {
+  if (text.find("<VTKFile type=\"Collection\"") == std::string::npos) throw std::runtime_error("not a ParaView collection");
+  std::vector<PvdDataSet> out;
+  for (std::size_t at = text.find("<DataSet "); at != std::string::npos; at = text.find("<DataSet ", at + 1)) {
+    const auto end = text.find("/>", at);
+    if (end == std::string::npos) throw std::runtime_error("an unterminated DataSet");
+    const std::string element = text.substr(at, end - at);
+    PvdDataSet d;
+    const std::string time = attribute(element, "timestep");
+    const auto parsed = std::from_chars(time.data(), time.data() + time.size(), d.time);
+    if (parsed.ec != std::errc() || parsed.ptr != time.data() + time.size())
+      throw std::runtime_error("a DataSet with timestep '" + time + "'");
+    d.part = attribute(element, "name");
+    d.file = attribute(element, "file");
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+PvdCollection PvdCollection::resumed(std::string path) {
+  PvdCollection c(std::move(path));
+  std::error_code ec;
+  if (!std::filesystem::exists(c.path_, ec)) return c;
+  std::ifstream in(c.path_);
+  std::ostringstream text;
+  text << in.rdbuf();
+  try {
+    c.datasets_ = read_pvd_document(text.str());
+  } catch (const std::exception& e) {
+    throw std::runtime_error(c.path_ + ": " + e.what());
+  }
+  return c;
+}
+
 void PvdCollection::add(double time, const std::vector<std::string>& files) {
   namespace fs = std::filesystem;
   const fs::path folder = fs::path(path_).parent_path();
@@ -61,6 +129,7 @@ void PvdCollection::add(double time, const std::vector<std::string>& files) {
     d.time = time;
     d.part = underscore == std::string::npos ? stem : stem.substr(underscore + 1);
     d.file = (folder.empty() ? fs::path(f) : fs::path(f).lexically_relative(folder)).generic_string();
+    std::erase_if(datasets_, [&](const PvdDataSet& e) { return e.file == d.file; });
     datasets_.push_back(d);
   }
   write_file_atomically(path_, pvd_document(datasets_));

@@ -220,17 +220,7 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
   };
   // Periodic snapshots (RunContext::snapshot_every): the next share of the strain limit due.
   const double every = context.snapshot ? context.snapshot_every : 0.0;
-  bool first = true;
   while (true) {
-    // A checkpoint is the state between two curve points: the top of this loop.
-    if (checkpoint.offered() && !(first && resumed) && checkpoint.due()) {
-      st.control = control.state();
-      const double before = st.wall_s;
-      st.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      checkpoint.save(encode_shear_stage(st, inputs));
-      st.wall_s = before;
-    }
-    first = false;
     sim.advance(s.record_every);
     const Wall& a = sim.wall(box.upper);
     const Wall& b = sim.wall(box.lower);
@@ -241,7 +231,6 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
     pt.dilation = sim.wall(box.top).displacement.y() - st.dilation0;
     pt.failures = failure_counts(sim);
     r.curve.push_back(pt);
-    if (context.progress) context.progress({pt.displacement, pt.shear_stress, pt.failures.total()});
     marks.add(pt.displacement, pt.shear_stress, pt.failures.total(), control.speed());
     const bool past_peak = marks.cracked && pt.displacement > marks.peak_x;
     if (past_peak && !st.peak_written && pt.shear_stress < 0.97 * marks.peak_stress && context.snapshot) {
@@ -269,6 +258,16 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
       break;
     }
     if (control.adaptive()) move_walls(control.update(sim.max_bond_utilisation(), pt.failures.total()), pt.displacement);
+    // Between two curve points: where a checkpoint is taken, before the progress report (which
+    // throws to stop an interrupted run; a stop makes the checkpoint due).
+    if (checkpoint.offered() && checkpoint.due()) {
+      st.control = control.state();
+      const double before = st.wall_s;
+      st.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      checkpoint.save(encode_shear_stage(st, inputs));
+      st.wall_s = before;
+    }
+    if (context.progress) context.progress({pt.displacement, pt.shear_stress, pt.failures.total()});
   }
   if (context.snapshot) snapshot({"end", r.curve.empty() ? 0.0 : r.curve.back().displacement});
 

@@ -87,3 +87,35 @@ TEST_CASE("a run's .pvd lists every snapshot file with its shear displacement as
   // Times round-trip exactly.
   CHECK(e[8].time == 0.0021);
 }
+
+TEST_CASE("a resumed run goes on with the collection it had begun, each file listed once", "[vtk][pvd][checkpoint]") {
+  dem::testing::TempDir dir("dem_pvd_resume");
+  const std::string path = dir.file("fields.pvd");
+  const auto files = [&](const std::string& label) {
+    return std::vector<std::string>{dir.file(label + "_particles.vtp"), dir.file(label + "_walls.vtp")};
+  };
+  // No collection yet: an empty one.
+  CHECK(PvdCollection::resumed(path).datasets().empty());
+  {
+    PvdCollection before(path);
+    before.add(0.001 / 3, files("at_a&b"));  // a time that needs all 17 digits, a name that needs escaping
+    before.add(0.0013, files("peak"));
+  }
+  PvdCollection resumed = PvdCollection::resumed(path);
+  REQUIRE(resumed.datasets().size() == 4);
+  CHECK(resumed.datasets()[0].time == 0.001 / 3);
+  CHECK(resumed.datasets()[0].file == "at_a&b_particles.vtp");
+  CHECK(resumed.datasets()[3].part == "walls");
+  // The peak snapshot written again (the run stopped after writing it, before its checkpoint):
+  // listed once, as an uninterrupted run lists it.
+  resumed.add(0.0013, files("peak"));
+  resumed.add(0.0021, files("end"));
+  PvdCollection whole(dir.file("whole.pvd"));
+  whole.add(0.001 / 3, files("at_a&b"));
+  whole.add(0.0013, files("peak"));
+  whole.add(0.0021, files("end"));
+  CHECK(slurp(path) == slurp(whole.path()));
+  // Not a collection: refused naming the file.
+  std::ofstream(dir.file("other.pvd")) << "<html/>";
+  CHECK_THROWS_WITH(PvdCollection::resumed(dir.file("other.pvd")), Catch::Contains("other.pvd") && Catch::Contains("not a ParaView collection"));
+}

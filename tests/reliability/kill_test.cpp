@@ -18,12 +18,15 @@
 #include <catch2/catch.hpp>
 
 #include "store/results_db.hpp"
+#include "support/child_process.hpp"
 #include "support/recorded_numbers.hpp"
 #include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using dem::testing::recorded_numbers;
 using dem::testing::TempDir;
+using dem::testing::start_process;
+using dem::testing::wait_for_exit;
 
 namespace {
 
@@ -34,34 +37,9 @@ int moments() {
   return v ? std::max(1, std::atoi(v)) : 3;
 }
 
-// Starts exe with args in dir (output to dir/log.txt), returns its pid.
-pid_t start(const fs::path& dir, const std::string& exe, const std::vector<std::string>& args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (chdir(dir.c_str()) != 0) _exit(127);
-    if (!freopen("log.txt", "a", stdout) || !freopen("log.txt", "a", stderr)) _exit(127);
-    std::vector<char*> argv;
-    std::string program = exe;
-    argv.push_back(program.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(exe.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-// Runs to the end; the exit code.
-int finish(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 double run_to_end(const fs::path& dir, const std::string& exe, const std::vector<std::string>& args) {
   const auto t0 = Clock::now();
-  REQUIRE(finish(start(dir, exe, args)) == 0);
+  REQUIRE(wait_for_exit(start_process(dir, exe, args)) == 0);
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
@@ -90,16 +68,16 @@ void kill_and_resume(const std::string& exe, const std::vector<std::string>& arg
     const double at = wall * (0.05 + 0.9 * (k + 0.5) / n);
     INFO("killed at " << at << " s of " << wall << " s");
     TempDir dir("dem_kill");
-    const pid_t pid = start(dir.path(), exe, args);
+    const pid_t pid = start_process(dir.path(), exe, args);
     std::this_thread::sleep_for(std::chrono::duration<double>(at));
     kill(pid, SIGKILL);
-    finish(pid);
+    wait_for_exit(pid);
     if (fs::exists(dir.path() / "db.sqlite")) {
       CHECK(integrity(dir.path() / "db.sqlite") == "ok");
       // What the killed job recorded complete is right, to the last digit.
       CHECK(subset(recorded_numbers(dir.path() / "db.sqlite"), reference));
     }
-    REQUIRE(finish(start(dir.path(), exe, args)) == 0);
+    REQUIRE(wait_for_exit(start_process(dir.path(), exe, args)) == 0);
     CHECK(integrity(dir.path() / "db.sqlite") == "ok");
     CHECK(recorded_numbers(dir.path() / "db.sqlite") == reference);
   }

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <set>
 #include <tuple>
 
@@ -276,6 +277,20 @@ TEST_CASE("a finished direct shear test becomes outcomes, series against displac
   CHECK(rec.artifacts[0].path == "fields/bonds.png");
   CHECK(rec.artifacts[1].kind == "vtk");
   CHECK(rec.artifacts[1].path == "/elsewhere/final.VTK");
+
+  // A database given without a folder ("db.sqlite": db_dir "") lies in the working directory:
+  // artifacts below it are relative too, whether written as "./fields/..." or absolute.
+  {
+    const auto cwd = std::filesystem::current_path();
+    std::filesystem::current_path(dir.path());
+    dem::lab::DirectShearResult local = r;
+    local.artifacts = {"./fields/x/peak_bonds.png", (dir.path() / "fields" / "end.vtp").string()};
+    const auto rec3 = dem::runs::to_run_result(dem::lab::to_lab_result(local), 1, "");
+    std::filesystem::current_path(cwd);
+    REQUIRE(rec3.artifacts.size() == 2);
+    CHECK(rec3.artifacts[0].path == "fields/x/peak_bonds.png");
+    CHECK(rec3.artifacts[1].path == "fields/end.vtp");
+  }
 
   // Without one displacement per failure the events get none (NULL), not a wrong one.
   r.failure_displacement.clear();
