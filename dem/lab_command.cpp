@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/errors.hpp"
+#include "common/cli_checks.hpp"
 #include "common/format.hpp"
 #include "common/json_file.hpp"
 #include "common/json_object.hpp"
@@ -315,7 +316,7 @@ void add_common_options(CLI::App* c, LabOptions& o) {
   c->add_option("--snapshots", o.snapshots, "write VTK and PNG snapshots of the end state into this folder");
   c->add_option("--snapshot-every", o.snapshot_every,
                 "direct shear with --snapshots: a VTK snapshot also every PERCENT of the strain limit (0: peak and end only)")
-      ->check(CLI::Range(0.0, 100.0));
+      ->check(number_in(0, 100));
   c->add_flag("--json", o.json, "print one JSON object");
 }
 

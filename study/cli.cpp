@@ -305,12 +305,12 @@ int run_cli(const std::vector<std::string>& args, const CliContext& context) {
   sweep->add_option("--snapshot-every", sw.snapshot_every,
                     "with --fields: a VTK snapshot also every PERCENT of the strain limit (in fields.pvd beside the "
                     "peak and end ones; 0: those two only)")
-      ->check(CLI::Range(0.0, 100.0));
+      ->check(number_in(0, 100));
   sweep->add_option("--checkpoint-every", sw.checkpoint_every,
                     "minutes of computing between checkpoints of a long run (direct shear), in DB_DIR/checkpoints; an "
                     "interrupted run resumes from its last one, bit for bit (0: none)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(number_in(0, 1e6));
   sweep->add_flag("--json", sw.json, "print the sweep report as JSON on stdout");
   sweep->add_flag("--dry-run", sw.dry_run, "print the plan (run keys) and stop; nothing is written");
   sweep->add_option("--stale-after", sw.stale_after, "seconds without heartbeat after which a running run is taken over")
