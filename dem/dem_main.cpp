@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "common/paths.hpp"
 #include "engine/bench/scene_a.hpp"
 #include "dem/lab_command.hpp"
 #include "engine/fields/vtk_writer.hpp"
@@ -27,11 +28,15 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", dem::version_text(dem::kModelVersion));
 
   auto* bench = app.add_subcommand("bench", "time benchmark scene A (or B, bonded) as ../shared/bench/README.md defines it");
-  std::string scene = "../shared/bench/scene_30000.txt";
+  // The shipped quick variant of scene A, found from the project whatever the working directory;
+  // the reference scene (30 000 disks) lives outside the project: --scene ../shared/bench/scene_30000.txt.
+  std::string scene = dem::project_path("tests/data/scene_3000.txt").string();
   std::int64_t steps = 2000, warmup = 200;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool bonded = false, json = false;
-  bench->add_option("--scene", scene, "particle file with a periodic box header")->check(CLI::ExistingFile);
+  bench->add_option("--scene", scene,
+                    "particle file with a periodic box header (default: the shipped 3000-disk variant; the reference: "
+                    "../shared/bench/scene_30000.txt)")->check(CLI::ExistingFile);
   bench->add_option("--steps", steps, "timed steps")->check(dem::positive_number());
   bench->add_option("--warmup", warmup, "untimed steps before timing")->check(CLI::NonNegativeNumber);
   bench->add_option("--threads", threads, "threads of the simulation (default: all cores)")->check(CLI::Range(1, 1024));

@@ -16,6 +16,7 @@
 #include "common/code_identity.hpp"
 #include "common/format.hpp"
 #include "common/stable_hash.hpp"
+#include "engine/lab/lab_registry.hpp"
 #include "runs/checkpoint_file.hpp"
 #include "runs/lab_record.hpp"
 
@@ -35,8 +36,10 @@ class Reporter {
       : out_(settings.mode == ProgressMode::none ? nullptr : out), view_(settings), t0_(Clock::now()) {}
 
   void start(std::size_t index, const RunPlan& plan, std::int64_t run_id, int attempt, int threads) {
-    const double max_x =
-        plan.setup.lab.max_strain * (plan.setup.spec.contains("width") ? plan.setup.spec.at("width").get<double>() : 1.0);
+    // The largest abscissa the run can reach: max_strain, in strain or as a displacement over the width.
+    const bool displacement = lab::lab_test(plan.setup.test, "study").abscissa == "displacement";
+    const double max_x = plan.setup.lab.max_strain *
+                         (displacement && plan.setup.spec.contains("width") ? plan.setup.spec.at("width").get<double>() : 1.0);
     const std::string detail = "run " + std::to_string(run_id) + ", attempt " + std::to_string(attempt) + ", " +
                                std::to_string(threads) + (threads == 1 ? " thread" : " threads");
     std::lock_guard lock(mutex_);

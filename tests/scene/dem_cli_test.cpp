@@ -7,6 +7,7 @@
 #include <string>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "engine/core/model_version.hpp"
 #include "support/temp_dir.hpp"
@@ -20,10 +21,12 @@ struct Run {
   std::string out, err;
 };
 
-Run dem_cli(const std::string& args) {
+// Runs dem with `args` in the folder `cwd` ("" = the test's own).
+Run dem_cli(const std::string& args, const std::string& cwd = "") {
   const dem::testing::TempDir dir("dem_cli_test");
   const std::string out = dir.file("out.txt"), err = dir.file("err.txt");
-  const std::string cmd = "'" + std::string(DEM_EXE) + "' " + args + " >'" + out + "' 2>'" + err + "'";
+  const std::string cmd = (cwd.empty() ? "" : "cd '" + cwd + "' && ") + "'" + std::string(DEM_EXE) + "' " + args +
+                          " >'" + out + "' 2>'" + err + "'";
   const int status = std::system(cmd.c_str());
   auto slurp = [](const std::string& p) {
     std::ifstream in(p);
@@ -50,4 +53,12 @@ TEST_CASE("dem --version prints the revision and the model version", "[scene][cl
   const Run v = dem_cli("--version");
   CHECK(v.code == 0);
   CHECK_THAT(v.out, Contains("revision") && Contains(std::string("model ") + dem::kModelVersion));
+}
+
+TEST_CASE("dem bench without --scene times the shipped 3000-disk scene from any working directory", "[scene][cli]") {
+  const dem::testing::TempDir elsewhere("dem_bench_cwd");
+  const Run b = dem_cli("bench --steps 5 --warmup 0 --threads 1 --json", elsewhere.path().string());
+  REQUIRE(b.code == 0);
+  const auto j = nlohmann::json::parse(b.out);
+  CHECK(j.at("particles").get<int>() == 3000);
 }

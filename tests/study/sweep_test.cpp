@@ -4,6 +4,8 @@
 // summary views and query commands give back the runner's numbers.
 #include <catch2/catch.hpp>
 
+#include <sstream>
+
 #include "common/format.hpp"
 
 #include <cmath>
@@ -461,4 +463,36 @@ TEST_CASE("the study command line sweeps, lists, shows, summarises, queries and 
   const auto events = study_test::cli({"export", std::to_string(run_id), "--events", "--db", db});
   CHECK(std::count(events.out.begin(), events.out.end(), '\n') == static_cast<long>(r.failures.size()) + 1);
   CHECK(events.out.rfind("idx,step,time_s,shear_displacement_m,x_m,y_m,particle_i,particle_j,type,stress_ratio,fn_n,fs_n,m_nm\n", 0) == 0);
+}
+
+TEST_CASE("progress of a uniaxial run goes in strain towards max_strain, not in displacement", "[study][sweep][progress]") {
+  TempDir dir;
+  ResultsDb db(dir.file("dem.sqlite"));
+  const nlohmann::json campaign = nlohmann::json::parse(R"({
+    "name": "ucs-progress", "test": "ucs", "spec": {"width": 0.01, "height": 0.02, "d_mean": 0.001},
+    "lab": {"max_strain": 0.02}, "parameters": {}, "alpha": [0], "seeds": [1]})");
+  const auto plan = make_plan({}, campaign);
+  REQUIRE(plan.runs.size() == 1);
+  // Ten points at 0.1, 0.2, ... of the strain limit; a line per quarter of the way: at 0.3, 0.6
+  // and 0.9. Read as a displacement over the width, every point would be past the end: one line.
+  const dem::study::LabRunner runner = [](const dem::study::RunPlan& p, const dem::lab::RunContext& c) {
+    for (int k = 1; k <= 10; ++k) c.progress({0.1 * k * p.setup.lab.max_strain, 1e6, 0});
+    dem::lab::LabResult r;
+    r.test = "ucs";
+    r.outcomes = {{"ucs", 1e6}};
+    return r;
+  };
+  std::ostringstream err;
+  auto o = options();
+  o.progress = &err;
+  o.progress_mode = dem::study::ProgressMode::plain;
+  o.progress_interval_s = 0;
+  o.progress_step = 0.25;
+  REQUIRE(dem::study::run_sweep(db, open_campaign(db, plan), plan.runs, runner, o).exit_code() == 0);
+  const std::string text = err.str();
+  std::size_t lines = 0;
+  for (std::size_t at = text.find(" x="); at != std::string::npos; at = text.find(" x=", at + 1)) ++lines;
+  INFO(text);
+  CHECK(lines == 3);
+  CHECK(text.find("x=0.006 ") != std::string::npos);  // 0.3 x 0.02
 }
