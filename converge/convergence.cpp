@@ -200,6 +200,7 @@ KnobSummary summarize(const std::string& test, Knob knob, const std::vector<RunR
       if (auto it = ref_seeds.find(seed); it != ref_seeds.end()) diffs.push_back((v - it->second) / scale);
     }
     s.error_scatter = sd_of(diffs);
+    s.paired_seeds = static_cast<int>(diffs.size());
   }
   return out;
 }
@@ -253,6 +254,9 @@ Choice choose(const KnobSummary& s, double tolerance, double max_value) {
   c.value = best->value;
   c.error = best->error;
   c.error_scatter = best->error_scatter;
+  c.seeds = best->paired_seeds;
+  c.error_se = c.seeds >= 2 ? c.error_scatter / std::sqrt(static_cast<double>(c.seeds)) : 0.0;
+  c.resolved = best == &ref || (c.seeds >= 2 && c.error + 2 * c.error_se <= tolerance);
   c.worst = best->worst;
   c.mean = best->mean;
   c.cost_ratio = best->particle_steps > 0 ? ref.particle_steps / best->particle_steps : 1.0;
@@ -274,6 +278,9 @@ Choice choose(const KnobSummary& s, double tolerance, double max_value) {
     }
   for (const std::string& r : rejected) why << "; not " << r;
   if (capped) why << "; values above " << num(max_value) << " not considered (stability cap)";
+  if (!c.resolved)
+    why << "; NOT RESOLVED: error + 2 standard errors = " << pct(c.error + 2 * c.error_se) << " > " << pct(tolerance)
+        << " with " << c.seeds << " seeds; run more seeds before trusting this choice";
   c.why = why.str();
   return c;
 }
@@ -329,6 +336,8 @@ nlohmann::json to_json(const ChosenSettings& c) {
   for (const Choice& k : c.choices)
     knobs[to_string(k.knob)] = {{"value", k.value},         {"reference", k.reference_value},
                                 {"error", k.error},         {"error_scatter", k.error_scatter},
+                                {"error_se", k.error_se},   {"seeds", k.seeds},
+                                {"resolved", k.resolved},
                                 {"worst_outcome", k.worst}, {"cost_ratio", k.cost_ratio},
                                 {"time_ratio", k.time_ratio}, {"why", k.why}};
   return {{"test", c.test},                    {"tolerance", c.tolerance},

@@ -51,6 +51,7 @@ struct Setting {
   // packings; 0 with fewer than two seeds shared with the reference. The packings' own scatter
   // (rel_scatter) is larger and mostly cancels in the paired difference.
   double error_scatter = 0;
+  int paired_seeds = 0;      // seeds shared with the reference (the n of error_scatter)
   std::string worst;         // the outcome giving `error`
   double wall_s = 0, particle_steps = 0;  // means over seeds
   bool reference = false;
@@ -97,6 +98,13 @@ struct Choice {
   Knob knob = Knob::loading_rate;
   double value = 0, reference_value = 0;
   double error = 0, error_scatter = 0;  // of the chosen setting
+  // The standard error of `error` (error_scatter / sqrt(seeds), 0 with fewer than two seeds),
+  // and whether the data show the choice inside the tolerance: error + 2 standard errors <=
+  // tolerance. A choice within the tolerance by its mean only is kept (the rule has always
+  // been the mean) but says that more seeds are needed to trust it.
+  double error_se = 0;
+  int seeds = 0;
+  bool resolved = true;
   std::string worst;
   double cost_ratio = 1;  // reference particle-steps / chosen particle-steps
   double time_ratio = 1;  // reference run time / chosen run time (Setting::run_time: CPU s, else wall)

@@ -41,8 +41,14 @@ ConvergedSettings converged_settings_from_json(const nlohmann::json& j, const st
     if (std::find(std::begin(kKnobs), std::end(kKnobs), name) == std::end(kKnobs))
       throw InputError(source + ": knobs." + name + ": unknown knob (known: loading_rate, dt_factor, damping, resolution)");
     const std::string where = source + ": knobs." + name;
-    c.knobs.emplace_back(name, ConvergedKnob{number_at(k, "value", where), number_at(k, "reference", where),
-                                             number_at(k, "error", where), number_at(k, "cost_ratio", where)});
+    ConvergedKnob knob{number_at(k, "value", where), number_at(k, "reference", where), number_at(k, "error", where),
+                       number_at(k, "cost_ratio", where)};
+    if (k.contains("resolved")) {
+      if (!k.at("resolved").is_boolean()) throw InputError(where + ".resolved: must be true or false");
+      knob.resolved = k.at("resolved").get<bool>();
+      knob.error_se = k.contains("error_se") ? number_at(k, "error_se", where) : 0.0;
+    }
+    c.knobs.emplace_back(name, knob);
   }
   const auto require_range = [&](const std::string& key, double v, bool ok, const std::string& allowed) {
     require_field(ok, source, key, v, allowed);
@@ -86,7 +92,11 @@ std::vector<std::string> apply_converged_settings(const ConvergedSettings& c, do
         return k.value == k.reference
                    ? "the reference itself, nothing cheaper within " + pct(c.tolerance)
                    : pct(k.error) + " from the reference " + format_number(k.reference, 4) + " at " +
-                         format_number(k.cost_ratio, 3) + "x fewer particle-steps";
+                         format_number(k.cost_ratio, 3) + "x fewer particle-steps" +
+                         (k.resolved == false ? "; not resolved: " + pct(k.error) + " + 2 standard errors = " +
+                                                    pct(k.error + 2 * k.error_se) + " > " + pct(c.tolerance) +
+                                                    ", more seeds needed"
+                                              : "");
     return std::string();
   };
   const auto report = [&](const std::string& what, bool kept, const std::string& value, const std::string& name,

@@ -28,6 +28,10 @@ struct ConvergedKnob {
   double reference = 0;   // the highest-fidelity value it was compared with
   double error = 0;       // relative error of the outcome against the reference
   double cost_ratio = 1;  // particle-steps of the reference / of the chosen value
+  // Whether the data show the value inside the tolerance (error + 2 standard errors); files
+  // written before this field existed say nothing.
+  std::optional<bool> resolved;
+  double error_se = 0;
 };
 
 struct ConvergedSettings {

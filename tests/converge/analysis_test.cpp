@@ -154,6 +154,35 @@ TEST_CASE("choose: damping is judged between the candidate and the reference, ch
   CHECK(choose(m, 0.03).value == 0.9);
 }
 
+TEST_CASE("choose: a choice inside the tolerance by its mean only says it is not resolved") {
+  // Four seeds; the reference 0.0125 at 1.0 MPa for every seed; 0.05 is 1 % high on average.
+  // Paired differences +1 % each: resolved. +1 % +- 3 % (sd 3.46 %, se 1.73 %): 1 % + 3.46 % > 2 %.
+  const auto runs = [](const std::vector<double>& fast) {
+    std::vector<RunRecord> rs;
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      rs.push_back(run(Knob::loading_rate, 0.0125, seed, {{"tensile", 1.0e6}}, 80e6));
+      rs.push_back(run(Knob::loading_rate, 0.05, seed, {{"tensile", 1.0e6 * (1 + fast[seed - 1])}}, 20e6));
+    }
+    return summarize("brazilian", Knob::loading_rate, rs);
+  };
+  const Choice steady = choose(runs({0.01, 0.01, 0.01, 0.01}), 0.02);
+  CHECK(steady.value == 0.05);
+  CHECK(steady.seeds == 4);
+  CHECK(steady.error_se == Approx(0.0).margin(1e-12));
+  CHECK(steady.resolved);
+  CHECK_THAT(steady.why, !Catch::Contains("NOT RESOLVED"));
+
+  const Choice noisy = choose(runs({0.04, -0.02, 0.04, -0.02}), 0.02);
+  CHECK(noisy.value == 0.05);  // the rule is the mean, as before
+  CHECK(noisy.error == Approx(0.01));
+  CHECK(noisy.error_scatter == Approx(std::sqrt(0.0012)));  // sd of the paired differences
+  CHECK(noisy.error_se == Approx(std::sqrt(0.0012) / 2));
+  CHECK(!noisy.resolved);
+  CHECK_THAT(noisy.why, Catch::Contains("NOT RESOLVED") && Catch::Contains("with 4 seeds"));
+  // The reference itself needs no resolving.
+  CHECK(choose(runs({0.04, -0.02, 0.04, -0.02}), 0.001).resolved);
+}
+
 TEST_CASE("chosen settings: per-knob choices, lab defaults for knobs without data, JSON fields") {
   const double ref = 1.0e6;
   std::vector<KnobSummary> ks;
@@ -177,6 +206,8 @@ TEST_CASE("chosen settings: per-knob choices, lab defaults for knobs without dat
     CHECK(j.contains(key));
   CHECK(j["knobs"]["loading_rate"]["cost_ratio"].get<double>() == Approx(2.0));
   CHECK(j["knobs"]["dt_factor"]["error"].get<double>() == Approx(0.015));
+  CHECK(j["knobs"]["dt_factor"]["seeds"].get<int>() == 1);
+  CHECK(j["knobs"]["dt_factor"]["resolved"].get<bool>() == false);  // one seed: no standard error
 }
 
 TEST_CASE("knob names parse and print; unknown ones are refused; a test's outcomes of interest are its key outcomes") {

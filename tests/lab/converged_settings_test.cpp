@@ -111,3 +111,24 @@ TEST_CASE("converged settings files are found by test name; a missing one is no 
   std::ofstream(dir.path() / "chosen-shear.json") << "{ not json";
   CHECK_THROWS_WITH(read_converged_settings(dir.path(), "shear"), Contains("not valid JSON"));
 }
+
+TEST_CASE("a choice its data do not resolve says so where it is applied; older files without the field say nothing") {
+  nlohmann::json j = chosen_ucs();
+  j["knobs"]["loading_rate"]["resolved"] = false;
+  j["knobs"]["loading_rate"]["error_se"] = 0.035;
+  j["knobs"]["dt_factor"]["resolved"] = true;
+  j["knobs"]["dt_factor"]["error_se"] = 0.001;
+  const ConvergedSettings c = converged_settings_from_json(j, "chosen-ucs.json");
+  LabSettings lab;
+  double d_mean = 1e-3;
+  const auto lines = apply_converged_settings(c, 0.10, 0.05, GivenLabFields{}, lab, d_mean);
+  REQUIRE(lines.size() == 4);
+  CHECK_THAT(lines[0], Contains("not resolved") && Contains("7.5% > 2%") && Contains("more seeds needed"));
+  CHECK_THAT(lines[1], !Contains("resolved"));
+  const auto old = apply_converged_settings(converged_settings_from_json(chosen_ucs(), "chosen-ucs.json"), 0.10, 0.05,
+                                            GivenLabFields{}, lab, d_mean);
+  CHECK_THAT(old[0], !Contains("resolved"));
+  j["knobs"]["loading_rate"]["resolved"] = "no";
+  CHECK_THROWS_WITH(converged_settings_from_json(j, "chosen-ucs.json"),
+                    Contains("knobs.loading_rate.resolved") && Contains("true or false"));
+}
