@@ -21,12 +21,32 @@ const schema::Schema<BrazilianSpec>& brazilian_schema() {
     f[0].group = "test";
     for (auto& g : schema::Schema<S>::lift(packing_schema(), [](S& s) -> Packing& { return s.packing; }, "")) f.push_back(g);
     f.push_back(alpha_field<S>([](S& s) -> double& { return s.alpha; }));
+    f.push_back(schema::number<S>("loaded_angle_deg", "deg", Range::closed_open(0, 60),
+                                  "the disk is cut flat over this arc at each platen (0: a round disk)",
+                                  [](S& s) -> double& { return s.loaded_angle_deg; }));
+    f.back().group = "test";
     return schema::Schema<S>("Brazilian test field", std::move(f));
   }();
   return s;
 }
 
 double brazilian_square_side(const BrazilianSpec& spec) { return spec.diameter + 4.0 * spec.packing.sizes.d_max(); }
+
+CarvedDisk carve_disk(const Particles& square, double side, const BrazilianSpec& spec, double density) {
+  CarvedDisk out;
+  const double c = 0.5 * side, rad = 0.5 * spec.diameter, L = spec.packing.thickness;
+  const double flat = rad * std::cos(0.5 * spec.loaded_angle_deg * std::numbers::pi / 180.0);  // half-height at the flats
+  out.y_bottom = 1e300;
+  out.y_top = -1e300;
+  for (std::size_t k = 0; k < square.size(); ++k) {
+    const double x = square.x[k] - c, y = square.y[k] - c, r = square.radius[k];
+    if (std::hypot(x, y) + r > rad || std::fabs(y) + r > flat) continue;
+    out.particles.add(x, y, r, density, L);
+    out.y_bottom = std::min(out.y_bottom, y - r);
+    out.y_top = std::max(out.y_top, y + r);
+  }
+  return out;
+}
 
 BrazilianResult run_brazilian(const MicroParams& p, const BrazilianSpec& spec, const LabSettings& s,
                               std::uint64_t seed, const RunContext& context) {
@@ -37,18 +57,10 @@ BrazilianResult run_brazilian(const MicroParams& p, const BrazilianSpec& spec, c
   const auto t0 = std::chrono::steady_clock::now();
   const double side = brazilian_square_side(spec);
   Sample square = make_sample(sample_spec(side, side, spec.packing, p.density, seed), context.cache_dir, context.threads);
-  Particles disk;
-  const double c = 0.5 * side, rad = 0.5 * spec.diameter, L = spec.packing.thickness;
-  double y_lo = 1e300, y_hi = -1e300;
-  const Particles& q = square.particles;
-  for (std::size_t k = 0; k < q.size(); ++k) {
-    const double d = std::hypot(q.x[k] - c, q.y[k] - c);
-    if (d + q.radius[k] > rad) continue;
-    disk.add(q.x[k] - c, q.y[k] - c, q.radius[k], p.density, L);
-    y_lo = std::min(y_lo, q.y[k] - c - q.radius[k]);
-    y_hi = std::max(y_hi, q.y[k] - c + q.radius[k]);
-  }
-  auto sim = make_rock_simulation(std::move(disk), p, {spec.alpha, L, context.threads}, s);
+  const double L = spec.packing.thickness, rad = 0.5 * spec.diameter;
+  CarvedDisk carved = carve_disk(square.particles, side, spec, p.density);
+  const double y_lo = carved.y_bottom, y_hi = carved.y_top;
+  auto sim = make_rock_simulation(std::move(carved.particles), p, {spec.alpha, L, context.threads}, s);
   BrazilianResult r;
   if (!square.note.empty()) r.warnings.push_back(square.note);
   r.bonds = static_cast<std::int64_t>(sim->bond_count());
