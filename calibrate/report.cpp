@@ -70,9 +70,24 @@ double ci95(const EvaluationRecord& r, int k, std::size_t n) {
   return n > 1 ? student_t_975(n - 1) * standard_error(r, k, n) : 0.0;
 }
 
-// One property of one evaluation over its n seeds: {dem, scatter, se, ci95, rel_error, within_tolerance}.
+// Whether n seeds resolve a property: its standard error at most half its tolerance (relative to
+// the target), so that "met" and "not met" differ by more than the seed noise.
+bool resolved(const EvaluationRecord& r, int k, std::size_t n, const Target& t) {
+  return n > 1 && standard_error(r, k, n) <= 0.5 * t.tolerance * std::fabs(t.value);
+}
+// The seeds that would resolve it at its present seed scatter: n >= (2 sd / (tolerance |target|))^2.
+long seeds_to_resolve(const EvaluationRecord& r, int k, const Target& t) {
+  const double ratio = 2.0 * r.scatter[static_cast<std::size_t>(k)] / (t.tolerance * std::fabs(t.value));
+  return std::max(2L, static_cast<long>(std::ceil(ratio * ratio - 1e-9)));
+}
+
+// One property of one evaluation over its n seeds: {dem, scatter, se, ci95, rel_error,
+// within_tolerance, resolved, seeds_to_resolve}.
 nlohmann::json property_json(const EvaluationRecord& r, int k, std::size_t n, const Target& t) {
-  return {{"dem", nullable(r.mean[static_cast<std::size_t>(k)])},
+  return {{"resolved", resolved(r, k, n, t)},
+          {"seeds_to_resolve", std::isfinite(r.scatter[static_cast<std::size_t>(k)]) ? nlohmann::json(seeds_to_resolve(r, k, t))
+                                                                                     : nlohmann::json(nullptr)},
+          {"dem", nullable(r.mean[static_cast<std::size_t>(k)])},
           {"scatter", nullable(r.scatter[static_cast<std::size_t>(k)])},
           {"se", nullable(standard_error(r, k, n))},
           {"ci95", nullable(ci95(r, k, n))},
@@ -357,6 +372,21 @@ std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& 
       out << pad_cell("-", 12) << pad_cell("-", 14) << pad_cell("-", 12) << pad_cell("-", 9) << "no\n";
     }
   }
+  }
+  if (best && spec.seeds.size() > 1) {
+    // Where the seeds are too few for the tolerance, "met" is decided by the packings' noise.
+    bool header = false;
+    for (Property p : kProperties) {
+      const int k = static_cast<int>(p);
+      const Target& t = spec.targets[static_cast<std::size_t>(k)];
+      if (resolved(*best, k, spec.seeds.size(), t)) continue;
+      if (!header) out << "\nNot resolved by " << spec.seeds.size() << " seeds (standard error above half the tolerance):\n";
+      header = true;
+      const double se = standard_error(*best, k, spec.seeds.size()) / std::fabs(t.value);
+      out << "  " << pad_cell(name(p), 9) << format_printf("standard error %.2g %%", se * 100) << " against "
+          << format_printf("%g %%", t.tolerance * 50) << "; about " << seeds_to_resolve(*best, k, t)
+          << " seeds would resolve it, or a tolerance of " << format_printf("%.2g %%", 2 * se * 100) << "\n";
+    }
   }
   if (holdout) {
     out << "\nHoldout: the calibrated point on " << spec.holdout_seeds.size() << " packing seeds the fit never saw (";

@@ -135,3 +135,33 @@ TEST_CASE("a progress line shows the evaluation, the errors, the best so far and
   CHECK_THAT(line, Contains("eval 2/60 scaling:") && Contains("E ") && Contains("tensile ") && Contains("best #1") &&
                        Contains("12.0 s") && Contains("ETA 30.0 s"));
 }
+
+TEST_CASE("a property whose seed scatter is too large for its tolerance is marked not resolved, with the seeds it needs",
+          "[calibrate][report]") {
+  CalibrationSpec spec = calibrate_test::shipped_spec();
+  spec.seeds = {1, 2, 3};
+  CalibrationResult r;
+  EvaluationRecord e;
+  e.ok = true;
+  for (Property p : kProperties) {
+    const auto k = static_cast<std::size_t>(p);
+    e.mean[k] = spec.targets[k].value;
+    e.scatter[k] = 0.01 * spec.targets[k].value;  // 1 % sd: se 0.58 %, within half of 2 %
+    e.rel_error[k] = 0;
+  }
+  // The tensile strength as measured over 30 Brazilian seeds: 10.9 % sd, se 6.3 % with 3 seeds.
+  const auto t = static_cast<std::size_t>(Property::tensile);
+  e.scatter[t] = 0.109 * spec.targets[t].value;
+  r.history.push_back(e);
+  r.best = 0;
+  const nlohmann::json j = summary_json(spec, r);
+  CHECK(j["properties"]["E"]["resolved"] == true);
+  CHECK(j["properties"]["E"]["seeds_to_resolve"] == 2);  // (2 x 1 / 2)^2 = 1, at least 2
+  CHECK(j["properties"]["tensile"]["resolved"] == false);
+  const double tol = spec.targets[t].tolerance;
+  CHECK(j["properties"]["tensile"]["seeds_to_resolve"].get<long>() ==
+        static_cast<long>(std::ceil((2 * 0.109 / tol) * (2 * 0.109 / tol))));
+  const std::string table = summary_table(spec, r);
+  CHECK_THAT(table, Contains("Not resolved by 3 seeds") && Contains("tensile") && Contains("standard error 6.3 %"));
+  CHECK_THAT(table, !Contains("ucs      standard error"));
+}
