@@ -141,7 +141,7 @@ bool is_engine_scene(const nlohmann::json& j) { return j.is_object() && j.contai
 
 EngineScene parse_engine_scene(const nlohmann::json& j, const std::string& context, const std::string& base_dir) {
   const Reader r{context};
-  r.keys(j, "", {"description", "particles", "material", "thickness", "alpha", "law", "bonds", "walls", "damping", "dt_factor", "dt",
+  r.keys(j, "", {"description", "particles", "material", "thickness", "alpha", "law", "bonds", "walls", "damping", "local_damping", "dt_factor", "dt",
                  "skin", "stop", "output"});
   EngineScene s;
 
@@ -201,7 +201,9 @@ EngineScene parse_engine_scene(const nlohmann::json& j, const std::string& conte
   }
 
   // time stepping
-  if (j.contains("damping")) s.damping = r.number(j["damping"], "damping", 0, 1, false, true);
+  // The lab's name for the quantity; the old key is refused rather than read under another name.
+  if (j.contains("damping")) r.fail("damping", "is now 'local_damping', the name of the lab settings");
+  if (j.contains("local_damping")) s.local_damping = r.number(j["local_damping"], "local_damping", 0, 1, false, true);
   if (j.contains("dt") && j.contains("dt_factor")) r.fail("dt", "give one of dt, dt_factor");
   if (j.contains("dt")) s.dt = r.number(j["dt"], "dt", 0, kInf, true);
   if (j.contains("dt_factor")) s.dt_factor = r.number(j["dt_factor"], "dt_factor", 0, 1, true);
@@ -268,7 +270,7 @@ std::unique_ptr<Simulation> build_simulation(const EngineScene& s) {
   // An explicit dt is used from the start (as scene A does); a factor needs the critical step
   // of the finished scene (walls, bonds), so a tiny placeholder is replaced at the end.
   set.dt = s.dt ? *s.dt : 1e-15;
-  set.local_damping = s.damping;
+  set.local_damping = s.local_damping;
   set.skin = s.skin ? *s.skin : 0.1 * d_mean;
   set.thickness = s.thickness;
   const ParticleContactParams& pc = s.material.contact.particle;

@@ -40,7 +40,7 @@ struct EngineScene {
   std::string law = "rock";             // a name of ContactLaws (engine/core/laws/contact_law.hpp)
   bool bonds = false;
   std::vector<WallSpec> walls;
-  double damping = 0.7;
+  double local_damping = 0.7;
   std::optional<double> dt;              // seconds
   double dt_factor = 0.2;                // of the critical step, if dt is unset
   std::optional<double> skin;            // m; default 0.1 * mean diameter

@@ -78,7 +78,7 @@ Csv read_csv(const std::string& path) {
 // 50 disks in a closed box, the top wall servo-driven down onto them; no damping.
 json box_scene() {
   json j = load("campaigns/scenes/confined-box.json");
-  j["damping"] = 0.0;
+  j["local_damping"] = 0.0;
   j["stop"] = {{"steps", 3000}};
   j["output"] = {{"every", 300}};
   return j;
@@ -90,7 +90,7 @@ TEST_CASE("the shipped engine scenes parse", "[scene]") {
   const EngineScene a = parse_engine_scene(load("campaigns/scenes/bench-a.json"), "bench-a.json", DEM_SOURCE_DIR);
   CHECK(a.law == "hooke");
   CHECK(a.dt.value() == 5.3e-7);
-  CHECK(a.damping == 0.0);
+  CHECK(a.local_damping == 0.0);
   CHECK(a.stop_steps.value() == 200);
   CHECK(std::filesystem::exists(a.particle_file));
   const EngineScene b = parse_engine_scene(load("campaigns/scenes/confined-box.json"), "confined-box.json");
@@ -119,7 +119,8 @@ TEST_CASE("engine scene parsing rejects typos and out-of-range values, naming th
       {"/walls/0/inside", json::array({0.005}), "walls[0].inside"},
       {"/walls/2/b", json::array({0.010, 0.0}), "walls[2].b"},
       {"/dampin", 0.5, "dampin: unknown field"},
-      {"/damping", 1.0, "damping"},
+      {"/local_damping", 1.0, "local_damping"},
+      {"/damping", 0.5, "damping: is now 'local_damping'"},
       {"/dt_factor", 0.0, "dt_factor"},
       {"/law", "hertz", "law"},
       {"/material/kn", -1.0, "material: kn = -1 is out of range"},
