@@ -7,25 +7,16 @@
 #include <memory>
 
 #include "engine/core/state_codec.hpp"
-#include "engine/io/particle_file.hpp"
 #include "test_scenes.hpp"
 
 using namespace dem;
 
 namespace {
 
+// The bonded scene of the determinism test, with a servo wall, a moving wall, a fixed one and a load.
 std::unique_ptr<Simulation> bonded_box(int threads) {
-  const ParticleFile f = read_particle_file(DEM_TEST_DATA "/scene_3000.txt");
-  Particles p;
-  for (std::size_t k = 0; k < f.x.size(); ++k) p.add(f.x[k], f.y[k], f.r[k], 2700, 1);
-  // Table 1 bonds on the over-compressed packing: bonds break as it relaxes.
-  SimulationSettings s = testing::settings(1e-8, 0.3, 0.1e-3);
-  s.resort_every = 2;
-  s.threads = threads;
-  auto sim = std::make_unique<Simulation>(p, Domain::open(), testing::particle_law(1.0, 1.5, true), s);
-  sim->install_bonds(0.0, [](std::int32_t a, std::int32_t b) { return (a + b) % 5 != 0; });
-  sim->set_time_step(0.2 * sim->critical_time_step());
-  const double box = f.periodic_box->length_x();
+  double box = 0;
+  auto sim = testing::bonded_scene_3000(threads, &box);
   Wall piston = make_wall("piston", Vec2(-0.01, box + 0.5e-3), Vec2(box + 0.01, box + 0.5e-3), Vec2(0, 0));
   piston.servo = WallServo{2e6, box, 1.0, 0.5};
   sim->add_wall(piston);

@@ -12,20 +12,14 @@
 #include <vector>
 
 #include "engine/lab/direct_shear.hpp"
+#include "small_shear_box.hpp"
 
 using namespace dem::lab;
 
+using testing::small_shear_box;
+
 namespace {
 
-DirectShearSpec small_box() {
-  DirectShearSpec s;
-  s.width = 0.03;
-  s.height = 0.018;
-  s.joint_count = 2;
-  s.joint_length = 0.006;
-  s.residual_window = 0.0006;
-  return s;
-}
 
 LabSettings lab_settings(Loading loading) {
   LabSettings lab;
@@ -63,7 +57,7 @@ std::string run_until_killed(const LabSettings& lab, int save_at, int kill_after
   c.progress = [&](const ProgressPoint&) {
     if (since_save >= 0 && ++since_save > kill_after) throw Killed{};
   };
-  CHECK_THROWS_AS(run_direct_shear(MicroParams{}, small_box(), lab, 3, c), Killed);
+  CHECK_THROWS_AS(run_direct_shear(MicroParams{}, small_shear_box(), lab, 3, c), Killed);
   REQUIRE(!saved.empty());
   return saved;
 }
@@ -104,7 +98,7 @@ TEST_CASE("direct shear resumed from a checkpoint gives the uninterrupted run's 
   const LabSettings lab = lab_settings(loading);
   static std::map<Loading, LabResult> uninterrupted;  // once per loading, not once per checkpoint
   if (!uninterrupted.count(loading))
-    uninterrupted[loading] = to_lab_result(run_direct_shear(MicroParams{}, small_box(), lab, 3, with_snapshots()));
+    uninterrupted[loading] = to_lab_result(run_direct_shear(MicroParams{}, small_shear_box(), lab, 3, with_snapshots()));
   const LabResult& whole = uninterrupted[loading];
   const auto& x = whole.series.front().x;
   REQUIRE(x.size() > 30);
@@ -123,7 +117,7 @@ TEST_CASE("direct shear resumed from a checkpoint gives the uninterrupted run's 
   c.checkpoint.resume = saved;
   double resumed_at = -1;
   c.checkpoint.resumed = [&](double at, std::int64_t) { resumed_at = at; };
-  const LabResult again = to_lab_result(run_direct_shear(MicroParams{}, small_box(), lab, 3, c));
+  const LabResult again = to_lab_result(run_direct_shear(MicroParams{}, small_shear_box(), lab, 3, c));
   CHECK(resumed_at == x[static_cast<std::size_t>(save_at - 1)]);
   require_same(whole, again);
 }
@@ -134,16 +128,16 @@ TEST_CASE("a direct shear checkpoint of other inputs or damaged is refused", "[c
   RunContext c;
   SECTION("another seed") {
     c.checkpoint.resume = saved;
-    CHECK_THROWS_AS(run_direct_shear(MicroParams{}, small_box(), lab, 4, c), CheckpointRefused);
+    CHECK_THROWS_AS(run_direct_shear(MicroParams{}, small_shear_box(), lab, 4, c), CheckpointRefused);
   }
   SECTION("another normal stress") {
-    DirectShearSpec spec = small_box();
+    DirectShearSpec spec = small_shear_box();
     spec.normal_stress *= 2;
     c.checkpoint.resume = saved;
     CHECK_THROWS_WITH(run_direct_shear(MicroParams{}, spec, lab, 3, c), Catch::Contains("other inputs"));
   }
   SECTION("cut") {
     c.checkpoint.resume = saved.substr(0, saved.size() - 9);
-    CHECK_THROWS_AS(run_direct_shear(MicroParams{}, small_box(), lab, 3, c), CheckpointRefused);
+    CHECK_THROWS_AS(run_direct_shear(MicroParams{}, small_shear_box(), lab, 3, c), CheckpointRefused);
   }
 }

@@ -9,27 +9,18 @@
 #include <vector>
 
 #include "engine/lab/direct_shear.hpp"
+#include "small_shear_box.hpp"
 
 using namespace dem::lab;
 
-namespace {
-DirectShearSpec small_box() {
-  DirectShearSpec s;
-  s.width = 0.03;
-  s.height = 0.018;
-  s.joint_count = 2;
-  s.joint_length = 0.006;
-  s.residual_window = 0.0006;
-  return s;
-}
-}  // namespace
+using testing::small_shear_box;
 
 TEST_CASE("direct shear: servo-held normal stress, outcomes from the curve, stop at the residual stage") {
   LabSettings lab;
   lab.loading_speed = 0.05;
   lab.dt_factor = 0.5;
   lab.max_strain = 0.2;  // 6 mm: room to reach the residual stage
-  const DirectShearSpec spec = small_box();
+  const DirectShearSpec spec = small_shear_box();
   const MicroParams micro;
   // Snapshots every 20 % of the strain limit besides the peak and the end (the hook only records).
   std::vector<SnapshotPoint> snapshots;
@@ -106,10 +97,10 @@ TEST_CASE("direct shear: servo-held normal stress, outcomes from the curve, stop
 }
 
 TEST_CASE("direct shear settings out of range are refused naming the field") {
-  DirectShearSpec s = small_box();
+  DirectShearSpec s = small_shear_box();
   s.shear_sense = 0;
   CHECK_THROWS_WITH(validate(s), Catch::Matchers::Contains("shear_sense") && Catch::Matchers::Contains("-1"));
-  s = small_box();
+  s = small_shear_box();
   s.joint_length = 0.05;  // longer than the box is wide
   CHECK_THROWS_WITH(validate(s), Catch::Matchers::Contains("joint_length"));
 }

@@ -66,12 +66,31 @@ void wait_for_checkpoint(const fs::path& dir) {
   REQUIRE(!checkpoints(dir).empty());
 }
 
+// A sweep with no checkpoint by the clock, stopped with SIGINT halfway through its run (`wall`:
+// the uninterrupted run's seconds): it exits 130 and leaves the checkpoint of the interrupt.
+void interrupt_halfway(const fs::path& dir, double wall) {
+  const pid_t pid = start_process(dir, DEM_STUDY_EXE, sweep("1000"));
+  std::this_thread::sleep_for(std::chrono::duration<double>(0.5 * wall));
+  kill(pid, SIGINT);
+  REQUIRE(wait_for_exit(pid) == 130);
+  REQUIRE(checkpoints(dir).size() == 1);
+}
+
 void require_same(const Recorded& a, const Recorded& b) {
   REQUIRE(a.numbers.size() > 1000);
   CHECK(a.numbers == b.numbers);
   CHECK(a.artifacts == b.artifacts);
   CHECK(!a.collection.empty());
   CHECK(a.collection == b.collection);
+}
+
+// The same command again: it resumes from the checkpoint, records the unstopped run's numbers,
+// artifacts and collection, and removes the checkpoint.
+void resume_to_the_end(const fs::path& dir, const std::string& minutes, const Recorded& reference) {
+  REQUIRE(wait_for_exit(start_process(dir, DEM_STUDY_EXE, sweep(minutes))) == 0);
+  CHECK(slurp(dir / "log.txt").find("resumed from its checkpoint at x = ") != std::string::npos);
+  require_same(recorded(dir), reference);
+  CHECK(checkpoints(dir).empty());
 }
 
 }  // namespace
@@ -97,32 +116,18 @@ TEST_CASE("a direct shear run stopped after a checkpoint resumes from it to the 
     kill(pid, SIGKILL);
     wait_for_exit(pid);
     REQUIRE(checkpoints(dir.path()).size() == 1);
-    REQUIRE(wait_for_exit(start_process(dir.path(), DEM_STUDY_EXE, sweep("0.002"))) == 0);
-    CHECK(slurp(dir.path() / "log.txt").find("resumed from its checkpoint at x = ") != std::string::npos);
-    require_same(recorded(dir.path()), reference);
-    CHECK(checkpoints(dir.path()).empty());
+    resume_to_the_end(dir.path(), "0.002", reference);
   }
 
   SECTION("interrupted with SIGINT: a checkpoint at the next curve point") {
     TempDir dir("dem_ckpt_int");
-    const pid_t pid = start_process(dir.path(), DEM_STUDY_EXE, sweep("1000"));  // none by the clock
-    std::this_thread::sleep_for(std::chrono::duration<double>(0.5 * wall));
-    kill(pid, SIGINT);
-    REQUIRE(wait_for_exit(pid) == 130);
-    REQUIRE(checkpoints(dir.path()).size() == 1);
-    REQUIRE(wait_for_exit(start_process(dir.path(), DEM_STUDY_EXE, sweep("1000"))) == 0);
-    CHECK(slurp(dir.path() / "log.txt").find("resumed from its checkpoint at x = ") != std::string::npos);
-    require_same(recorded(dir.path()), reference);
-    CHECK(checkpoints(dir.path()).empty());
+    interrupt_halfway(dir.path(), wall);
+    resume_to_the_end(dir.path(), "1000", reference);
   }
 
   SECTION("a damaged checkpoint is not used") {
     TempDir dir("dem_ckpt_bad");
-    const pid_t pid = start_process(dir.path(), DEM_STUDY_EXE, sweep("1000"));
-    std::this_thread::sleep_for(std::chrono::duration<double>(0.5 * wall));
-    kill(pid, SIGINT);
-    REQUIRE(wait_for_exit(pid) == 130);
-    REQUIRE(checkpoints(dir.path()).size() == 1);
+    interrupt_halfway(dir.path(), wall);
     {
       std::fstream f(checkpoints(dir.path()).front(), std::ios::in | std::ios::out | std::ios::binary);
       f.seekp(-100, std::ios::end);
