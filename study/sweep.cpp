@@ -246,8 +246,12 @@ SweepReport run_sweep(store::ResultsDb& db, std::int64_t campaign_id, const std:
   report.workers = options.coordinator ? WorkerPlan{options.coordinator->slots(), std::max(1, options.threads_per_run)}
                                        : plan_workers(todo, cores);
   const int threads = report.workers.threads_per_run;
-  PlannedRunSite where{threads, options.cache_dir, options.field_root, std::filesystem::path(db.path()).parent_path(),
-                       options.snapshot_every};
+  PlannedRunSite where;
+  where.threads = threads;
+  where.cache_dir = options.cache_dir;
+  where.field_root = options.field_root;
+  where.db_dir = std::filesystem::path(db.path()).parent_path();
+  where.snapshot_every = options.snapshot_every;
   where.checkpoint_dir = options.checkpoint_dir;
   where.checkpoint_every_s = options.checkpoint_every_s;
   where.stop = options.stop;

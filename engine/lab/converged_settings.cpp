@@ -41,8 +41,11 @@ ConvergedSettings converged_settings_from_json(const nlohmann::json& j, const st
     if (std::find(std::begin(kKnobs), std::end(kKnobs), name) == std::end(kKnobs))
       throw InputError(source + ": knobs." + name + ": unknown knob (known: loading_rate, dt_factor, damping, resolution)");
     const std::string where = source + ": knobs." + name;
-    ConvergedKnob knob{number_at(k, "value", where), number_at(k, "reference", where), number_at(k, "error", where),
-                       number_at(k, "cost_ratio", where)};
+    ConvergedKnob knob;
+    knob.value = number_at(k, "value", where);
+    knob.reference = number_at(k, "reference", where);
+    knob.error = number_at(k, "error", where);
+    knob.cost_ratio = number_at(k, "cost_ratio", where);
     if (k.contains("resolved")) {
       if (!k.at("resolved").is_boolean()) throw InputError(where + ".resolved: must be true or false");
       knob.resolved = k.at("resolved").get<bool>();
