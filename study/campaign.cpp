@@ -61,9 +61,11 @@ double parse_seed(const std::string& text, const std::string& where) {
   return static_cast<double>(v);
 }
 
+// A first check, before the parameters (and their alpha_critical) are known; the test's own
+// check (lab::check_alpha) then holds alpha below alpha_critical.
 void check_alpha_percent(double a, const std::string& where) {
   if (!(std::isfinite(a) && a >= 0 && a < 100))
-    throw_out_of_range(where, "alpha", a, "0 <= alpha < alpha_critical (percent of the bond mass, Eq. 1)");
+    throw_out_of_range(where, "alpha", a, "0 <= alpha < 100 (percent of the bond mass, Eq. 1), and below the parameters' alpha_critical");
 }
 
 const lab::LabTestType& test_of(const Scene& s, const std::string& where) { return lab::lab_test(s.test, where); }
