@@ -3,6 +3,10 @@
 // the tests stop after the post-peak drop, and results do not depend on the thread count.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <map>
+#include <string>
+
 #include "engine/lab/brazilian.hpp"
 #include "engine/lab/lab_registry.hpp"
 #include "engine/lab/uniaxial.hpp"
@@ -135,4 +139,33 @@ TEST_CASE("the registry runs a uniaxial test and reports its outcomes, the paper
   CHECK_THROWS_WITH(t.complete_spec({{"width", -1.0}}, "spec"), Catch::Matchers::Contains("width = -1"));
   CHECK_THROWS_WITH(t.complete_spec({{"widht", 0.02}}, "spec"), Catch::Matchers::Contains("widht"));
   CHECK_THROWS_WITH(t.complete_spec({{"width", 0.005}}, "spec"), Catch::Matchers::Contains("10 d_mean"));
+}
+
+TEST_CASE("every outcome a registered test declares is in what its run returns", "[lab][registry]") {
+  // A small specimen of each test, through the registry as study and dem lab run it.
+  const std::map<std::string, nlohmann::json> small = {
+      {"ucs", {{"width", 0.01}, {"height", 0.02}, {"d_mean", 0.001}}},
+      {"brazilian", {{"diameter", 0.02}, {"d_mean", 0.001}}},
+      {"direct_shear",
+       {{"width", 0.03}, {"height", 0.018}, {"joint_count", 2}, {"joint_length", 0.006}, {"residual_window", 0.0006}}}};
+  LabSettings lab;
+  lab.dt_factor = 0.5;
+  lab.max_strain = 0.2;
+  for (const std::string& name : lab_test_names()) {
+    INFO(name);
+    const LabTestType& t = lab_test(name, "test");
+    REQUIRE(small.count(name));
+    const LabResult r = t.run(MicroParams{}, t.complete_spec(small.at(name), "test"), lab, 1, RunContext{});
+    CHECK(r.test == name);
+    CHECK(r.abscissa == t.abscissa);
+    for (const auto& o : t.outcomes) {
+      INFO(o);
+      CHECK(r.outcomes.count(o) == 1);
+    }
+    for (const auto& o : t.key_outcomes) {
+      INFO(o);
+      REQUIRE(r.outcomes.count(o) == 1);
+      CHECK(std::isfinite(r.outcomes.at(o)));
+    }
+  }
 }
