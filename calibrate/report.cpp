@@ -1,5 +1,7 @@
 #include "calibrate/report.hpp"
 
+#include "common/json_file.hpp"
+
 #include "common/code_identity.hpp"
 #include "engine/core/model_version.hpp"
 
@@ -175,14 +177,7 @@ nlohmann::json calibrated_json(const CalibrationSpec& spec, const CalibrationRes
 }
 
 lab::MicroParams load_calibrated(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot be read");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path + ": not valid JSON: " + e.what());
-  }
+  nlohmann::json j = read_json_file(path, "calibrated parameters");  // strict: duplicate keys, 1e999 refused
   if (j.is_object()) {
     j.erase("calibration");
     if (j.contains("parameters")) {

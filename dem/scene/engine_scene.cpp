@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "common/errors.hpp"
+#include "common/json_file.hpp"
 #include "common/schema_json.hpp"
 #include "common/format.hpp"
 #include "engine/fields/vtk_writer.hpp"
@@ -433,14 +434,6 @@ int run_scene_command(const std::string& path, const nlohmann::json& j, const st
 
 namespace dem::cli {
 int run_engine_scene_file(const std::string& path, const std::vector<std::string>& sets, bool json) {
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot open scene file '" + path + "'");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    throw InputError(path + ": not JSON (" + e.what() + ")");
-  }
-  return scene::run_scene_command(path, j, sets, json);
+  return scene::run_scene_command(path, read_json_file(path, "scene file"), sets, json);
 }
 }  // namespace dem::cli
