@@ -177,15 +177,7 @@ nlohmann::json calibrated_json(const CalibrationSpec& spec, const CalibrationRes
 }
 
 lab::MicroParams load_calibrated(const std::string& path) {
-  nlohmann::json j = read_json_file(path, "calibrated parameters");  // strict: duplicate keys, 1e999 refused
-  if (j.is_object()) {
-    j.erase("calibration");
-    if (j.contains("parameters")) {
-      if (j.size() != 1) throw InputError(path + ": next to \"parameters\" only \"calibration\" is allowed");
-      return lab::micro_params_from_json(j["parameters"], path + ": parameters");
-    }
-  }
-  return lab::micro_params_from_json(j, path);
+  return lab::parameters_file_from_json(read_json_file(path, "calibrated parameters"), path).micro;
 }
 
 void write_file_atomic(const std::string& path, const std::string& text) {

@@ -67,9 +67,7 @@ lab::MicroParams load_parameters(const LabOptions& o) {
   lab::MicroParams p;
   if (!o.parameters_object.is_null()) p = lab::micro_params_from_json(o.parameters_object, "scene parameters");
   if (!o.parameters.empty()) {
-    nlohmann::json j = read_json_file(o.parameters, "--parameters file");
-    if (j.is_object() && j.contains("parameters")) j = j["parameters"];  // a calibrated.json with its metadata
-    p = lab::micro_params_from_json(j, o.parameters);
+    p = lab::parameters_file_from_json(read_json_file(o.parameters, "--parameters file"), o.parameters).micro;
   }
   return p;
 }

@@ -266,19 +266,15 @@ ResolvedParameters resolve_parameters(const ParameterSource& source) {
   if (!std::filesystem::exists(source.path, ec))
     throw InputError(field + ": file " + source.path + " does not exist; make it with `calibrate " +
                      "campaigns/targets.json`, or run on the paper's Table 1 with --parameters table1");
-  nlohmann::json j = read_json_file(source.path, "parameters file");
-  if (j.is_object() && j.contains("calibration") && j["calibration"].is_object()) {
-    const nlohmann::json& c = j["calibration"];
-    if (c.contains("targets_met") && c["targets_met"] == false) {
-      const std::string result = c.value("result", std::string("targets not met"));
-      if (!source.accept_unmet)
-        throw InputError(field + ": " + source.path + " is a calibration that did not meet its targets (" + result +
-                         "); recalibrate, or pass --accept-unmet to run on it anyway");
-      r.notice = "running on " + source.path + ", a calibration that did not meet its targets (" + result + ")";
-    }
+  const lab::ParametersFile file =
+      lab::parameters_file_from_json(read_json_file(source.path, "parameters file"), "parameters file " + source.path);
+  if (const std::string result = file.unmet(); !result.empty()) {
+    if (!source.accept_unmet)
+      throw InputError(field + ": " + source.path + " is a calibration that did not meet its targets (" + result +
+                       "); recalibrate, or pass --accept-unmet to run on it anyway");
+    r.notice = "running on " + source.path + ", a calibration that did not meet its targets (" + result + ")";
   }
-  if (j.is_object() && j.contains("parameters") && j["parameters"].is_object()) j = j["parameters"];
-  r.micro = lab::micro_params_from_json(j, "parameters file " + source.path);
+  r.micro = file.micro;
   r.source = source.path;
   return r;
 }

@@ -1,5 +1,7 @@
 #include "engine/lab/micro_params.hpp"
 
+#include "common/errors.hpp"
+
 #include "common/schema_json.hpp"
 
 namespace dem::lab {
@@ -46,6 +48,33 @@ void set_param(MicroParams& p, const std::string& name, double value) {
 }
 
 nlohmann::json to_json(const MicroParams& p) { return schema::to_json(micro_schema(), p); }
+
+ParametersFile parameters_file_from_json(const nlohmann::json& j, const std::string& where) {
+  ParametersFile f;
+  if (j.is_object() && j.contains("parameters")) {
+    for (const auto& [key, value] : j.items())
+      if (key != "parameters" && key != "calibration")
+        throw InputError(where + ": next to \"parameters\" only \"calibration\" is allowed, not \"" + key + "\"");
+    if (j.contains("calibration") && !j.at("calibration").is_object())
+      throw InputError(where + ": \"calibration\" must be an object");
+    f.calibration = j.value("calibration", nlohmann::json());
+    f.micro = micro_params_from_json(j.at("parameters"), where + ": parameters");
+    return f;
+  }
+  nlohmann::json plain = j;
+  // A file that carries only its calibration beside the fields (an older calibrated.json).
+  if (plain.is_object() && plain.contains("calibration")) {
+    f.calibration = plain.at("calibration");
+    plain.erase("calibration");
+  }
+  f.micro = micro_params_from_json(plain, where);
+  return f;
+}
+
+std::string ParametersFile::unmet() const {
+  if (!calibration.is_object() || !calibration.contains("targets_met") || calibration.at("targets_met") != false) return "";
+  return calibration.value("result", std::string("targets not met"));
+}
 
 MicroParams micro_params_from_json(const nlohmann::json& j, const std::string& where) {
   MicroParams p;

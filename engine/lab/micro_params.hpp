@@ -52,6 +52,16 @@ void set_param(MicroParams& p, const std::string& name, double value);
 nlohmann::json to_json(const MicroParams& p);
 MicroParams micro_params_from_json(const nlohmann::json& j, const std::string& where = "parameters");
 
+// A parameters file as every command reads it: the micro-parameters as one object, or a
+// calibrated.json, {"parameters": {...}, "calibration": {...}} with nothing else beside them.
+struct ParametersFile {
+  MicroParams micro;
+  nlohmann::json calibration;  // the calibration's metadata (null for plain parameters)
+  // A calibration that says it did not meet its targets: its result word; "" otherwise.
+  std::string unmet() const;
+};
+ParametersFile parameters_file_from_json(const nlohmann::json& j, const std::string& where);
+
 // Checks every range (InputError naming the field and the allowed range).
 void validate(const MicroParams& p, std::string_view where = "parameters");
 

@@ -59,3 +59,26 @@ TEST_CASE("model options survive a JSON round trip") {
   CHECK(q.bonding.contacts == BondContacts::coordination);
   CHECK(to_json(q) == to_json(p));
 }
+
+TEST_CASE("a parameters file is plain micro-parameters or a calibrated.json, read alike by every command",
+          "[lab][parameters]") {
+  using dem::lab::parameters_file_from_json;
+  const nlohmann::json plain = {{"kn", 4e8}};
+  CHECK(parameters_file_from_json(plain, "p.json").micro.contact.particle.kn == 4e8);
+  CHECK(parameters_file_from_json(plain, "p.json").calibration.is_null());
+  CHECK(parameters_file_from_json(plain, "p.json").unmet().empty());
+
+  const nlohmann::json met = {{"parameters", {{"kn", 5e8}}}, {"calibration", {{"targets_met", true}, {"result", "targets met"}}}};
+  CHECK(parameters_file_from_json(met, "c.json").micro.contact.particle.kn == 5e8);
+  CHECK(parameters_file_from_json(met, "c.json").unmet().empty());
+  const nlohmann::json unmet = {{"parameters", {{"kn", 5e8}}},
+                                {"calibration", {{"targets_met", false}, {"result", "budget exhausted"}}}};
+  CHECK(parameters_file_from_json(unmet, "c.json").unmet() == "budget exhausted");
+
+  CHECK_THROWS_WITH(parameters_file_from_json({{"parameters", {{"kn", 5e8}}}, {"notes", "x"}}, "c.json"),
+                    Catch::Contains("c.json") && Catch::Contains("only \"calibration\" is allowed, not \"notes\""));
+  CHECK_THROWS_WITH(parameters_file_from_json({{"parameters", {{"kappa", 1}}}}, "c.json"),
+                    Catch::Contains("c.json: parameters") && Catch::Contains("kappa"));
+  CHECK_THROWS_WITH(parameters_file_from_json({{"parameters", {{"kn", 5e8}}}, {"calibration", 3}}, "c.json"),
+                    Catch::Contains("\"calibration\" must be an object"));
+}

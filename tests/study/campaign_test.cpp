@@ -177,8 +177,12 @@ TEST_CASE("micro-parameters come from the named file, inline, or Table 1 when as
   CHECK(r.source == s.path);
   CHECK(r.micro.contact.particle.kn == Approx(4.0e8));
   CHECK(r.micro.contact.particle.mu == Approx(0.8));
-  s.path = study_test::write_file(dir.file("wrapped.json"), R"({"parameters": {"kn": 5.0e8}, "objective": 0.01})");
+  s.path = study_test::write_file(dir.file("wrapped.json"),
+                                  R"({"parameters": {"kn": 5.0e8}, "calibration": {"objective": 0.01}})");
   CHECK(dem::study::resolve_parameters(s).micro.contact.particle.kn == Approx(5.0e8));
+  // The rule of every command (lab::parameters_file_from_json): nothing else beside them.
+  s.path = study_test::write_file(dir.file("extra.json"), R"({"parameters": {"kn": 5.0e8}, "objective": 0.01})");
+  REQUIRE_THROWS_WITH(dem::study::resolve_parameters(s), Contains("not \"objective\""));
 
   s.path = study_test::write_file(dir.file("bad.json"), R"({"kn": 4.0e8, "kappa": 1})");
   REQUIRE_THROWS_WITH(dem::study::resolve_parameters(s), Contains("kappa"));
