@@ -1,7 +1,9 @@
 #pragma once
 // Files that a reader never sees half-written: written to a temporary file beside the target
-// (same file system), then renamed over it.
+// (same file system), then renamed over it; and the reader of a whole file.
+#include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -14,5 +16,8 @@ void write_atomically(const std::string& path, const std::function<void(const st
 
 // `content` to `path`, atomically.
 void write_file_atomically(const std::string& path, std::string_view content);
+
+// Every byte of the file at `path`, or nothing when it cannot be opened or read.
+std::optional<std::string> read_whole_file(const std::filesystem::path& path);
 
 }  // namespace dem

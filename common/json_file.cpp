@@ -1,5 +1,7 @@
 #include "common/json_file.hpp"
 
+#include "common/atomic_file.hpp"
+
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -53,11 +55,9 @@ nlohmann::json read_json_file(const std::filesystem::path& path, std::string_vie
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(name + " does not exist");
   if (std::filesystem::is_directory(path, ec)) throw InputError(name + " is a directory, not a JSON file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(name + " cannot be read (permissions?)");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_json_strict(text.str(), name);
+  const std::optional<std::string> text = read_whole_file(path);
+  if (!text) throw InputError(name + " cannot be read (permissions?)");
+  return parse_json_strict(*text, name);
 }
 
 }  // namespace dem

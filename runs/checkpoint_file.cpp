@@ -1,7 +1,5 @@
 #include "runs/checkpoint_file.hpp"
 
-#include <fstream>
-#include <sstream>
 
 #include "common/atomic_file.hpp"
 #include "common/byte_codec.hpp"
@@ -34,14 +32,12 @@ LoadedCheckpoint read_checkpoint(const std::filesystem::path& path, const Checkp
   LoadedCheckpoint out;
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return out;
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in) {
+  const std::optional<std::string> read = read_whole_file(path);
+  if (!read) {
     out.refused = "it cannot be read";
     return out;
   }
-  const std::string file = text.str();
+  const std::string& file = *read;
   try {
     ByteReader r(file, "checkpoint " + path.string());
     if (r.get<std::uint64_t>("the header") != kFileMagic) r.fail("not a checkpoint file");

@@ -158,6 +158,12 @@ void remove_checkpoint(const std::string& folder, const std::string& run_key) {
   std::filesystem::remove(runs::checkpoint_path(folder, run_key), ignored);
 }
 
+// A checkpoint that cannot be resumed: said, removed; the run starts from zero.
+void drop_checkpoint(const PlannedRunSite& site, const std::string& run_key, const std::string& why) {
+  if (site.note) site.note("run " + run_key + ": its checkpoint is not used (" + why + "); it starts from zero");
+  remove_checkpoint(site.checkpoint_dir, run_key);
+}
+
 // The run's checkpoints: the saved state to resume from, if any is there and whole, and a save
 // every checkpoint_every_s and at a stop. A checkpoint that cannot be written costs only the
 // resume: the run goes on and says so.
@@ -172,8 +178,7 @@ void add_checkpoints(const RunPlan& plan, const PlannedRunSite& site, lab::RunCo
   if (loaded.payload) {
     context.checkpoint.resume = std::move(*loaded.payload);
   } else if (!loaded.refused.empty()) {
-    note("run " + plan.run_key + ": its checkpoint is not used (" + loaded.refused + "); it starts from zero");
-    remove_checkpoint(site.checkpoint_dir, plan.run_key);
+    drop_checkpoint(site, plan.run_key, loaded.refused);
   }
   auto last = std::make_shared<Clock::time_point>(Clock::now());
   context.checkpoint.due = [last, every = site.checkpoint_every_s, stop = site.stop] {
@@ -209,8 +214,7 @@ store::RunResult run_planned(const RunPlan& planned, const LabRunner& runner, co
     try {
       return runs::to_run_result(runner(plan, context), site.threads, site.db_dir);
     } catch (const lab::CheckpointRefused& e) {
-      if (site.note) site.note("run " + plan.run_key + ": its checkpoint is not used (" + e.what() + "); it starts from zero");
-      remove_checkpoint(site.checkpoint_dir, plan.run_key);
+      drop_checkpoint(site, plan.run_key, e.what());
       context.checkpoint.resume.clear();
       return runs::to_run_result(runner(plan, context), site.threads, site.db_dir);
     }

@@ -4,10 +4,9 @@
 #include <charconv>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
+#include "common/atomic_file.hpp"
 #include "engine/fields/vtk_writer.hpp"
 
 namespace dem::fields {
@@ -108,11 +107,10 @@ PvdCollection PvdCollection::resumed(std::string path) {
   PvdCollection c(std::move(path));
   std::error_code ec;
   if (!std::filesystem::exists(c.path_, ec)) return c;
-  std::ifstream in(c.path_);
-  std::ostringstream text;
-  text << in.rdbuf();
+  const std::optional<std::string> text = read_whole_file(c.path_);
   try {
-    c.datasets_ = read_pvd_document(text.str());
+    if (!text) throw std::runtime_error("cannot be read");
+    c.datasets_ = read_pvd_document(*text);
   } catch (const std::exception& e) {
     throw std::runtime_error(c.path_ + ": " + e.what());
   }

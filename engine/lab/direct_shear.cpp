@@ -142,6 +142,10 @@ void validate(const DirectShearSpec& s, const std::string& where) {
 
 namespace {
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 // The inputs a checkpoint belongs to.
 std::string fingerprint(const MicroParams& p, const DirectShearSpec& spec, const LabSettings& s, std::uint64_t seed) {
   return stable_hash(to_json(p).dump() + schema::to_json(direct_shear_schema(), spec).dump() +
@@ -262,10 +266,7 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
     // throws to stop an interrupted run; a stop makes the checkpoint due).
     if (checkpoint.offered() && checkpoint.due()) {
       st.control = control.state();
-      const double before = st.wall_s;
-      st.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      checkpoint.save(encode_shear_stage(st, inputs));
-      st.wall_s = before;
+      checkpoint.save(encode_shear_stage(st, inputs, st.wall_s + seconds_since(t0)));
     }
     if (context.progress) context.progress({pt.displacement, pt.shear_stress, pt.failures.total()});
   }
@@ -289,7 +290,7 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
   r.inertial_number = check.inertial_number;
   if (!check.quasi_static) r.warnings.push_back(check.message);
   r.steps = sim.step();
-  r.wall_s = st.wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.wall_s = st.wall_s + seconds_since(t0);
   return std::move(st.result);
 }
 

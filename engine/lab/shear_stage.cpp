@@ -21,7 +21,7 @@ std::vector<std::string> read_texts(ByteReader& in, const char* item) {
 
 }  // namespace
 
-std::string encode_shear_stage(const ShearStage& s, const std::string& fingerprint) {
+std::string encode_shear_stage(const ShearStage& s, const std::string& fingerprint, double wall_s) {
   ByteWriter out;
   out.put(kStageMagic);
   out.put_text(fingerprint);
@@ -42,7 +42,7 @@ std::string encode_shear_stage(const ShearStage& s, const std::string& fingerpri
   out.put(s.next_share);
   out.put(s.dilation0);
   out.put(s.failures_before);
-  out.put(s.wall_s);
+  out.put(wall_s);
   return out.take();
 }
 

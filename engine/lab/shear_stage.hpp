@@ -43,8 +43,8 @@ struct ShearStage {
 };
 
 // `fingerprint` names the run's inputs (micro-parameters, spec, lab settings, seed): a stage is
-// only resumed by the run that saved it.
-std::string encode_shear_stage(const ShearStage& s, const std::string& fingerprint);
+// only resumed by the run that saved it. `wall_s`: the run's computing time up to this point.
+std::string encode_shear_stage(const ShearStage& s, const std::string& fingerprint, double wall_s);
 
 // The stage saved by encode_shear_stage, its simulation under `law` with `threads` threads.
 // CheckpointRefused when the bytes are not such a stage, or one of other inputs.
