@@ -5,11 +5,12 @@ add_library(dem_calibrate STATIC
   spec.cpp
   parameter_space.cpp
   objective.cpp
-  macro_model.cpp
   fake_model.cpp
   test_run.cpp
   evaluator.cpp
   polish.cpp
+  sensitivity.cpp
+  sensitivity_report.cpp
   calibration.cpp
   report.cpp
   compare.cpp

@@ -101,6 +101,16 @@ class Driver {
       polished = true;
     }
 
+    // The sensitivity stage at the best point, and where the targets were not met one step
+    // the power laws predict to bring them closest (in the history, phase "reach").
+    if (const auto best = evaluator_.best()) {
+      const EvaluationRecord at = evaluator_.history()[static_cast<std::size_t>(*best)];
+      const SensitivityWhen when = spec_.sensitivity.when;
+      if (when == SensitivityWhen::always || (when == SensitivityWhen::unmet && !at.within_tolerance))
+        out.sensitivity = measure_sensitivity(at, out.sensitivity_failed);
+      if (out.sensitivity && !at.within_tolerance) reach_step(at, *out.sensitivity);
+    }
+
     out.history = evaluator_.history();
     out.best = evaluator_.best();
     out.first_within = evaluator_.first_within_tolerance();
@@ -111,6 +121,8 @@ class Driver {
       out.result = out.holdout ? "targets met" : "targets met (no holdout seeds)";
     else if (out.training_met)
       out.result = "targets met on the training seeds only";
+    else if (out.sensitivity && !out.sensitivity->reachable() && stop_ != Stop::budget)
+      out.result = "infeasible";  // the fit came to rest, and no trusted step from there reaches them
     else if (stop_ == Stop::budget)
       out.result = "budget exhausted";
     else if (stalled_ || polished)
@@ -271,6 +283,64 @@ class Driver {
     o.campaign_name = (o.campaign_name.empty() ? spec_.name : o.campaign_name) + " holdout";
     Evaluator evaluator(holdout, model_, o);
     return evaluator.evaluate(best.x, "holdout");
+  }
+
+  // The sensitivity stage (calibrate/sensitivity.hpp): the best point and one forward difference
+  // per parameter, on the training seeds, as one parallel batch in a campaign of its own
+  // ("<name> sensitivity"); the best point's runs are found in the database, not run again.
+  std::optional<Sensitivity> measure_sensitivity(const EvaluationRecord& at, std::vector<std::string>& failed) {
+    if (!usable(at) || (options_.stop && options_.stop->load())) return std::nullopt;
+    std::vector<SensitivityParameter> parameters = sensitivity_parameters(spec_, at.params);
+    CalibrationSpec stage = spec_;
+    stage.base = at.params;
+    stage.free.clear();
+    // Each parameter spans [value, stepped] (or [stepped, value]): its coordinate is 0 or 1.
+    for (const auto& p : parameters)
+      stage.free.push_back({p.name, std::min(p.value, p.stepped), std::max(p.value, p.stepped), Scale::linear, p.value});
+    stage.scaling.groups.clear();
+    const std::vector<double> x_at = ParameterSpace(stage).to_unit(at.params);
+    std::vector<std::vector<double>> points(parameters.size() + 1, x_at);
+    for (std::size_t j = 0; j < parameters.size(); ++j) points[j + 1][j] = 1.0 - x_at[j];
+    EvaluatorOptions o = evaluator_options();
+    o.on_evaluation = nullptr;  // not part of the fit's history, stop rules or progress
+    o.campaign_name = (o.campaign_name.empty() ? spec_.name : o.campaign_name) + " sensitivity";
+    Evaluator evaluator(stage, model_, o);
+    const std::vector<EvaluationRecord> records = evaluator.evaluate(points, "sensitivity");
+    if (!usable(records[0])) return std::nullopt;
+    std::vector<SensitivityParameter> measured;
+    std::vector<Eigen::VectorXd> stepped;
+    for (std::size_t j = 0; j < parameters.size(); ++j) {
+      if (!usable(records[j + 1])) {
+        failed.push_back(parameters[j].name);
+        continue;
+      }
+      measured.push_back(parameters[j]);
+      stepped.push_back(log_properties(records[j + 1]));
+    }
+    Eigen::MatrixXd e = elasticities(measured, log_properties(records[0]), stepped);
+    Sensitivity s = analyse(spec_, std::move(measured), std::move(e), records[0].rel_error);
+    s.evaluation = at.index;
+    return s;
+  }
+
+  // The free parameters moved by the reach step of the power laws, evaluated like any point of
+  // the fit (outside its budget); the measured errors go beside the predicted ones.
+  void reach_step(const EvaluationRecord& at, Sensitivity& s) {
+    if (options_.stop && options_.stop->load()) return;
+    lab::MicroParams p = at.params;
+    const Reach& r = s.free_reach;
+    for (std::size_t c = 0; c < r.columns.size(); ++c) {
+      const std::string& n = s.parameters[static_cast<std::size_t>(r.columns[c])].name;
+      const int i = evaluator_.space().index(n);
+      lab::set_param(p, n, evaluator_.space().clip(i, lab::get_param(p, n) * std::exp(r.step[static_cast<Eigen::Index>(c)])));
+    }
+    std::vector<double> x = evaluator_.space().to_unit(p);
+    for (double& u : x) u = std::clamp(u, 0.0, 1.0);
+    if (same_point(x, at.x)) return;
+    const EvaluationRecord checked = evaluator_.evaluate(x, "reach");
+    if (!checked.ok) return;
+    s.reach_evaluation = checked.duplicate_of >= 0 ? checked.duplicate_of : checked.index;
+    s.reach_measured = checked.rel_error;
   }
 
   static Eigen::VectorXd log_properties(const EvaluationRecord& r) {

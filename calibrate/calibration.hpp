@@ -14,6 +14,7 @@
 
 #include "calibrate/evaluator.hpp"
 #include "calibrate/macro_model.hpp"
+#include "calibrate/sensitivity.hpp"
 #include "calibrate/spec.hpp"
 #include "store/results_db.hpp"
 
@@ -51,9 +52,17 @@ struct CalibrationResult {
   // The best point run once more on the spec's holdout seeds (absent: no holdout seeds, no
   // successful evaluation, or interrupted first).
   std::optional<EvaluationRecord> holdout;
+  // The elasticities at the best point and what they say (calibrate/sensitivity.hpp), measured
+  // as spec.sensitivity.when asks (absent: not asked, nothing succeeded, or interrupted first).
+  std::optional<Sensitivity> sensitivity;
+  std::vector<std::string> sensitivity_failed;  // parameters whose difference evaluation failed (left out)
   bool training_met = false;          // the best point meets every tolerance on the training seeds
   bool targets_met = false;           // ... and on the holdout seeds (training_met when there are none)
-  std::string result;                 // plain words: see calibration_words
+  // Plain words: "targets met", "targets met (no holdout seeds)", "targets met on the training
+  // seeds only", "infeasible" (the fit came to rest short of the targets, and the sensitivity
+  // stage finds no step of the free parameters within their bounds and the trusted region that
+  // reaches them), "budget exhausted", "stalled", or result_words.
+  std::string result;
   std::string detail;                 // e.g. "LN_BOBYQA: XTOL_REACHED after 23 calls"
   double wall_s = 0;
   std::int64_t model_calls = 0;       // test runs executed in this session

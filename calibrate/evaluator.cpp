@@ -21,12 +21,16 @@
 #include "common/format.hpp"
 #include "engine/core/model_version.hpp"
 #include "common/schema.hpp"
+#include "engine/lab/lab_registry.hpp"
 #include "store/run_queue.hpp"
 #include "common/stable_hash.hpp"
 
 namespace dem::calibrate {
 
 namespace {
+
+// The results database's scene of a registry test: "uniaxial" for "ucs", "brazilian".
+std::string scene_of(const std::string& test) { return lab::lab_test(test, "calibrate").scene; }
 
 using Clock = std::chrono::steady_clock;
 
@@ -64,7 +68,7 @@ struct Evaluator::Shared {
 
 struct Evaluator::Task {
   int pending = 0;  // index into the batch's pending evaluations
-  LabTest test = LabTest::uniaxial;
+  std::string test;  // a registry lab test: "ucs" or "brazilian"
   std::size_t seed_index = 0;
   std::uint64_t seed = 0;
   const lab::MicroParams* params = nullptr;
@@ -127,18 +131,17 @@ std::string Evaluator::evaluation_key(const lab::MicroParams& p) const {
   return dem::stable_hash(text);
 }
 
-std::string Evaluator::run_key(LabTest test, const lab::MicroParams& p, std::uint64_t seed) const {
+std::string Evaluator::run_key(const std::string& test, const lab::MicroParams& p, std::uint64_t seed) const {
   // A run is identified by its own sample and lab settings only, so that changing the other
   // test's settings does not rerun this one.
-  const char* key_name = test == LabTest::uniaxial ? "ucs" : "brazilian";
   const nlohmann::json identity = identity_json(spec_);
-  nlohmann::json sample = identity["samples"][key_name];
+  nlohmann::json sample = identity["samples"][test];
   const nlohmann::json params = key_params(p);
   nlohmann::json lab = identity["lab"];
   lab.erase("ucs");
   lab.erase("brazilian");
-  lab.update(identity["lab"][key_name]);
-  const nlohmann::json key = {{"model", model_.id},   {"scene", scene_name(test)}, {"sample", sample},
+  lab.update(identity["lab"][test]);
+  const nlohmann::json key = {{"model", model_.id},   {"scene", scene_of(test)}, {"sample", sample},
                               {"lab", lab},           {"params", params},          {"seed", seed},
                               {"code_version", results_version()}};
   return dem::stable_hash(key.dump());
@@ -206,9 +209,9 @@ store::RunRequest Evaluator::request_of(const Task& task) const {
   request.campaign_id = campaign_id_;
   request.evaluation_id = task.evaluation_id;
   request.run_key = run_key(task.test, *task.params, task.seed);
-  request.scene = scene_name(task.test);
+  request.scene = scene_of(task.test);
   request.params = lab::to_json(*task.params);
-  request.alpha = (task.test == LabTest::uniaxial ? spec_.ucs.alpha : spec_.brazilian.alpha) * 100.0;  // percent
+  request.alpha = test_spec(spec_, task.test).at("alpha").get<double>();  // percent
   request.seed = static_cast<std::int64_t>(task.seed);
   request.parameter_set = dem::stable_hash(lab::to_json(*task.params).dump()).substr(0, 8);
   request.parameters_source = "calibration " + spec_.name;
@@ -301,16 +304,12 @@ void Evaluator::finish(Pending& pending, std::vector<Task>& tasks) {
     r.runs_reused += t.reused ? 1 : 0;
     if (!t.ok) {
       if (error.empty())
-        error = std::string(scene_name(t.test)) + " seed " + std::to_string(t.seed) + ": " + t.error;
+        error = scene_of(t.test) + " seed " + std::to_string(t.seed) + ": " + t.error;
       continue;
     }
-    if (t.test == LabTest::uniaxial) {
-      values[static_cast<int>(Property::E)].push_back(t.values.at("E"));
-      values[static_cast<int>(Property::nu)].push_back(t.values.at("nu"));
-      values[static_cast<int>(Property::ucs)].push_back(t.values.at("ucs"));
-    } else {
-      values[static_cast<int>(Property::tensile)].push_back(t.values.at("tensile"));
-    }
+    for (Property p : kProperties)
+      if (property_source(p).test == t.test)
+        values[static_cast<int>(p)].push_back(t.values.at(property_source(p).outcome));
   }
   r.wall_s = finished;
   if (error.empty()) {
@@ -395,7 +394,7 @@ std::vector<EvaluationRecord> Evaluator::evaluate(const std::vector<std::vector<
   std::vector<Task> tasks;
   for (std::size_t e = 0; e < pending.size(); ++e)
     for (std::size_t s = 0; s < spec_.seeds.size(); ++s)
-      for (LabTest test : {LabTest::uniaxial, LabTest::brazilian}) {
+      for (const std::string& test : calibration_tests()) {
         Task t;
         t.pending = pending[e].record.index;
         t.test = test;

@@ -109,7 +109,7 @@ class Evaluator {
   // The evaluation key of a parameter set.
   std::string evaluation_key(const lab::MicroParams& p) const;
   // The run key of one test of one parameter set and seed.
-  std::string run_key(LabTest test, const lab::MicroParams& p, std::uint64_t seed) const;
+  std::string run_key(const std::string& test, const lab::MicroParams& p, std::uint64_t seed) const;
 
  private:
   struct Task;

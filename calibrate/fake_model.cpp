@@ -40,10 +40,10 @@ double fake_seed_factor(std::uint64_t seed, int property, double noise) {
 MacroModel fake_macro_model(FakeModelOptions options) {
   MacroModel m;
   m.id = "fake-v2";
-  m.run = [options](LabTest test, const lab::MicroParams& p, std::uint64_t seed) {
+  m.run = [options](const std::string& test, const lab::MicroParams& p, std::uint64_t seed) {
     const MacroProperties exact = fake_properties(p);
     TestOutcome out;
-    if (test == LabTest::uniaxial) {
+    if (test == "ucs") {
       const double e = exact.youngs_modulus * fake_seed_factor(seed, 0, options.noise);
       const double ucs = exact.ucs * fake_seed_factor(seed, 2, options.noise);
       out.values = {{"E", e},

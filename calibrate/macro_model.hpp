@@ -1,7 +1,8 @@
 #pragma once
-// What calibration evaluates: a model that runs one lab test (uniaxial compression or Brazilian)
-// for one parameter set and one packing seed. The real one (real_model.hpp) runs the DEM virtual
-// lab; tests and dry runs use the analytic fake (fake_model.hpp). Injected, so the optimiser,
+// What calibration evaluates: a model that runs one lab test of the registry
+// (engine/lab/lab_registry.hpp; calibration uses "ucs" and "brazilian", spec.hpp
+// calibration_tests) for one parameter set and one packing seed. The real one (real_model.hpp)
+// runs the DEM virtual lab; tests and dry runs use the analytic fake (fake_model.hpp). Injected, so the optimiser,
 // the database bookkeeping and the reports are tested without the engine.
 #include <cstdint>
 #include <functional>
@@ -13,14 +14,10 @@
 
 namespace dem::calibrate {
 
-enum class LabTest { uniaxial = 0, brazilian = 1 };
-
 // Table 2: what calibration fits.
 struct MacroProperties {
   double youngs_modulus = 0, poisson_ratio = 0, ucs = 0, tensile_strength = 0;  // Pa, -, Pa, Pa
 };
-// The scene name in the results database: "uniaxial" or "brazilian" (the lab_summary view).
-const char* scene_name(LabTest t);
 
 struct Curve {
   std::string name;
@@ -28,7 +25,8 @@ struct Curve {
 };
 
 struct TestOutcome {
-  // uniaxial: "E" (Pa), "nu" (-), "ucs" (Pa) required; brazilian: "tensile" (Pa) required.
+  // The outcomes of the properties the test measures (spec.hpp property_source) are required:
+  // ucs: "E" (Pa), "nu" (-), "ucs" (Pa); brazilian: "tensile" (Pa).
   // Further values (crack_init_stress, peak_strain, bonds, ...) are stored as outcomes too.
   std::map<std::string, double> values;
   std::vector<Curve> curves;  // stored as series
@@ -41,7 +39,8 @@ struct MacroModel {
   // Enters every run and evaluation key, so results of different models never mix.
   std::string id;
   // Must be safe to call from several threads at once; may throw (the evaluation then fails).
-  std::function<TestOutcome(LabTest, const lab::MicroParams&, std::uint64_t seed)> run;
+  // `test` is a registry test name ("ucs", "brazilian").
+  std::function<TestOutcome(const std::string& test, const lab::MicroParams&, std::uint64_t seed)> run;
 };
 
 }  // namespace dem::calibrate

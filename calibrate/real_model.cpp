@@ -1,5 +1,7 @@
 #include "calibrate/real_model.hpp"
 
+#include <map>
+
 #include "engine/lab/lab_registry.hpp"
 #include "store/run_queue.hpp"
 
@@ -8,10 +10,10 @@ namespace dem::calibrate {
 MacroModel real_macro_model(const CalibrationSpec& spec, int threads_per_run, const std::atomic<bool>* stop) {
   MacroModel m;
   m.id = "dem";
-  const nlohmann::json ucs = test_spec(spec, "ucs"), brazilian = test_spec(spec, "brazilian");
-  m.run = [spec, ucs, brazilian, threads_per_run, stop](LabTest test, const lab::MicroParams& p, std::uint64_t seed) {
-    const bool uniaxial = test == LabTest::uniaxial;
-    const lab::LabTestType& type = lab::lab_test(uniaxial ? "ucs" : "brazilian", "calibrate");
+  std::map<std::string, nlohmann::json> specs;
+  for (const auto& test : calibration_tests()) specs[test] = test_spec(spec, test);
+  m.run = [spec, specs, threads_per_run, stop](const std::string& test, const lab::MicroParams& p, std::uint64_t seed) {
+    const lab::LabTestType& type = lab::lab_test(test, "calibrate");
     lab::RunContext context;
     context.threads = threads_per_run;
     context.cache_dir = spec.cache_dir;
@@ -19,7 +21,7 @@ MacroModel real_macro_model(const CalibrationSpec& spec, int threads_per_run, co
       context.progress = [stop](const lab::ProgressPoint&) {
         if (stop->load()) throw store::RunInterrupted("interrupted");
       };
-    lab::LabResult r = type.run(p, uniaxial ? ucs : brazilian, uniaxial ? spec.lab_ucs : spec.lab_brazilian, seed, context);
+    lab::LabResult r = type.run(p, specs.at(test), lab_settings(spec, test), seed, context);
     TestOutcome out;
     out.values = r.outcomes;
     for (auto& s : r.series) out.curves.push_back({s.name, std::move(s.x), std::move(s.y)});

@@ -1,5 +1,7 @@
 #include "calibrate/report.hpp"
 
+#include "calibrate/sensitivity_report.hpp"
+
 #include "common/json_file.hpp"
 
 #include "common/code_identity.hpp"
@@ -108,6 +110,11 @@ nlohmann::json holdout_json(const CalibrationSpec& spec, const CalibrationResult
   return j;
 }
 
+nlohmann::json sensitivity_or_null(const CalibrationSpec& spec, const CalibrationResult& result) {
+  if (!result.sensitivity) return nullptr;
+  return sensitivity_json(spec, *result.sensitivity, result.sensitivity_failed);
+}
+
 }  // namespace
 
 nlohmann::json summary_json(const CalibrationSpec& spec, const CalibrationResult& result) {
@@ -135,6 +142,7 @@ nlohmann::json summary_json(const CalibrationSpec& spec, const CalibrationResult
           {"targets_met", result.targets_met},
           {"training_met", result.training_met},
           {"holdout", holdout_json(spec, result)},
+          {"sensitivity", sensitivity_or_null(spec, result)},
           {"best_evaluation", best ? nlohmann::json(best->index + 1) : nlohmann::json(nullptr)},
           {"model_calls", result.model_calls},
           {"replayed", result.replayed},
@@ -163,6 +171,7 @@ nlohmann::json calibrated_json(const CalibrationSpec& spec, const CalibrationRes
                       {"targets", targets},
                       {"achieved", achieved},
                       {"holdout", holdout_json(spec, result)},
+                      {"sensitivity", sensitivity_or_null(spec, result)},
                       {"free", free},
                       {"seeds", spec.seeds},
                       {"holdout_seeds", spec.holdout_seeds},
@@ -382,6 +391,8 @@ std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& 
   } else if (spec.holdout_seeds.empty()) {
     out << "\nNo holdout seeds: the targets are checked on the training seeds only.\n";
   }
+  if (best && result.sensitivity)
+    out << sensitivity_text(spec, *result.sensitivity, result.sensitivity_failed);
   if (best) {
     out << "\nCalibrated parameters (evaluation #" << best->index + 1 << "):\n";
     for (const auto& f : spec.free)

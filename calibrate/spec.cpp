@@ -42,6 +42,21 @@ const char* name(Property p) {
   return "?";
 }
 
+PropertySource property_source(Property p) {
+  switch (p) {
+    case Property::E: return {"ucs", "E"};
+    case Property::nu: return {"ucs", "nu"};
+    case Property::ucs: return {"ucs", "ucs"};
+    case Property::tensile: return {"brazilian", "tensile"};
+  }
+  return {"ucs", "?"};
+}
+
+const std::vector<std::string>& calibration_tests() {
+  static const std::vector<std::string> tests = {"ucs", "brazilian"};
+  return tests;
+}
+
 const char* label(Property p) {
   switch (p) {
     case Property::E: return "Young's modulus E";
@@ -85,7 +100,15 @@ Scale default_scale(const std::string& parameter) {
 }
 
 nlohmann::json test_spec(const CalibrationSpec& s, const std::string& test) {
-  return test == "ucs" ? schema::to_json(lab::ucs_schema(), s.ucs) : schema::to_json(lab::brazilian_schema(), s.brazilian);
+  if (test == "ucs") return schema::to_json(lab::ucs_schema(), s.ucs);
+  if (test == "brazilian") return schema::to_json(lab::brazilian_schema(), s.brazilian);
+  throw std::invalid_argument("calibration runs no lab test '" + test + "'");
+}
+
+const lab::LabSettings& lab_settings(const CalibrationSpec& s, const std::string& test) {
+  if (test == "ucs") return s.lab_ucs;
+  if (test == "brazilian") return s.lab_brazilian;
+  throw std::invalid_argument("calibration runs no lab test '" + test + "'");
 }
 
 namespace {
@@ -347,6 +370,39 @@ void parse_scaling(const json& j, const std::vector<FreeParameter>& free, Scalin
   }
 }
 
+void parse_sensitivity(const json& j, CalibrationSpec& s) {
+  SensitivitySpec& out = s.sensitivity;
+  ObjectReader r(j, "sensitivity", {"when", "step", "trust_steps", "parameters"});
+  const std::string when = r.string("when", name(out.when));
+  if (when == "never") out.when = SensitivityWhen::never;
+  else if (when == "unmet") out.when = SensitivityWhen::unmet;
+  else if (when == "always") out.when = SensitivityWhen::always;
+  else fail(r.path("when"), "must be one of never, unmet, always (got '" + when + "')");
+  out.step = r.number("step", out.step);
+  require(out.step >= 0.01 && out.step <= 1, r.path("step"), "a relative parameter step in [0.01, 1]", out.step);
+  out.trust_steps = r.number("trust_steps", out.trust_steps);
+  require(out.trust_steps >= 1 && out.trust_steps <= 20, r.path("trust_steps"), "a number of steps in [1, 20]",
+          out.trust_steps);
+  if (!r.has("parameters")) return;
+  const json& list = r.at("parameters");
+  if (!list.is_array()) fail(r.path("parameters"), "expected a list of parameter names (got " + show(list) + ")");
+  out.parameters.clear();
+  const std::vector<std::string> names = lab::micro_param_names();
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string item = r.path("parameters") + "[" + std::to_string(i) + "]";
+    if (!list[i].is_string()) fail(item, "expected a parameter name (got " + show(list[i]) + ")");
+    const std::string n = list[i].get<std::string>();
+    if (std::find(names.begin(), names.end(), n) == names.end() ||
+        lab::micro_schema().field(n, item).kind == schema::Kind::choice)
+      fail(item, "'" + n + "' is not a number micro-parameter");
+    if (std::any_of(s.free.begin(), s.free.end(), [&](const FreeParameter& f) { return f.name == n; }))
+      fail(item, "'" + n + "' is free already: list the parameters that are not");
+    if (std::find(out.parameters.begin(), out.parameters.end(), n) != out.parameters.end())
+      fail(item, "'" + n + "' is listed twice");
+    out.parameters.push_back(n);
+  }
+}
+
 void parse_budget(const json& j, Budget& b) {
   ObjectReader r(j, "budget", {"max_evaluations", "max_wall_s"});
   const auto n = r.integer("max_evaluations", b.max_evaluations);
@@ -361,7 +417,7 @@ void parse_budget(const json& j, Budget& b) {
 
 CalibrationSpec parse_spec(const json& j) {
   ObjectReader r(j, "", {"name", "description", "targets", "free", "fixed", "samples", "seeds", "holdout_seeds", "lab",
-                         "algorithm", "scaling_start", "budget"});
+                         "algorithm", "scaling_start", "sensitivity", "budget"});
   CalibrationSpec s;
   s.name = r.string("name", s.name);
   if (s.name.empty()) fail("name", "must not be empty (it names the campaign in the database)");
@@ -388,6 +444,9 @@ CalibrationSpec parse_spec(const json& j) {
   if (r.has("algorithm")) parse_algorithm(r.at("algorithm"), s.algorithm);
   s.scaling.groups = default_groups(s.free);
   if (r.has("scaling_start")) parse_scaling(r.at("scaling_start"), s.free, s.scaling);
+  if (r.has("sensitivity")) parse_sensitivity(r.at("sensitivity"), s);
+  if (!r.has("sensitivity") || !r.at("sensitivity").contains("parameters"))
+    s.sensitivity.parameters = default_sensitivity_candidates(s);
   if (r.has("budget")) parse_budget(r.at("budget"), s.budget);
   return s;
 }
@@ -467,8 +526,36 @@ json to_json(const CalibrationSpec& s) {
         {"xtol_abs", s.algorithm.xtol_abs},
         {"ftol_rel", s.algorithm.ftol_rel}}},
       {"scaling_start", {{"rounds", s.scaling.rounds}, {"groups", groups}}},
+      {"sensitivity",
+       {{"when", name(s.sensitivity.when)},
+        {"step", s.sensitivity.step},
+        {"trust_steps", s.sensitivity.trust_steps},
+        {"parameters", s.sensitivity.parameters}}},
       {"budget", {{"max_evaluations", s.budget.max_evaluations}, {"max_wall_s", s.budget.max_wall_s}}},
   };
+}
+
+const char* name(SensitivityWhen w) {
+  switch (w) {
+    case SensitivityWhen::never: return "never";
+    case SensitivityWhen::always: return "always";
+    case SensitivityWhen::unmet: break;
+  }
+  return "unmet";
+}
+
+std::vector<std::string> default_sensitivity_candidates(const CalibrationSpec& s) {
+  std::vector<std::string> names = {"kn", "ks", "friction", "rolling_coefficient", "spreading_ratio",
+                                    "bond_modulus", "bond_compressive_strength",
+                                    "bond_tensile_strength", "shear_stiffness_ratio"};
+  if (s.base.bonding.contacts == lab::BondContacts::gap) names.push_back("bond_gap");
+  if (s.base.bonding.contacts == lab::BondContacts::coordination) names.push_back("bond_coordination");
+  std::vector<std::string> out;
+  for (const auto& n : names)
+    if (std::none_of(s.free.begin(), s.free.end(), [&](const FreeParameter& f) { return f.name == n; }) &&
+        lab::get_param(s.base, n) > 0)  // a log-parameter elasticity needs a positive value
+      out.push_back(n);
+  return out;
 }
 
 json identity_json(const CalibrationSpec& s) {
@@ -476,6 +563,7 @@ json identity_json(const CalibrationSpec& s) {
   j.erase("budget");
   j.erase("description");
   j.erase("holdout_seeds");  // checked after the fit: changes no evaluation
+  j.erase("sensitivity");    // measured after the fit: changes no evaluation
   j["lab"].erase("cache_dir");
   return j;
 }

@@ -34,6 +34,17 @@ const char* name(Property p);
 const char* label(Property p);
 Property property_from_name(const std::string& name, const std::string& path);  // InputError naming path
 
+// Where a property is measured: a registry lab test (engine/lab/lab_registry.hpp) and the
+// outcome of it. E, nu and ucs come from the uniaxial compression test "ucs", tensile from the
+// Brazilian test "brazilian".
+struct PropertySource {
+  const char* test;
+  const char* outcome;
+};
+PropertySource property_source(Property p);
+// The lab tests a calibration runs, each once per seed and point: "ucs", "brazilian".
+const std::vector<std::string>& calibration_tests();
+
 struct Target {
   double value = 0;         // SI (Pa or -)
   double tolerance = 0.02;  // relative: |dem - value| / value <= tolerance
@@ -80,6 +91,20 @@ struct ScalingStart {
   std::vector<ScalingGroup> groups;
 };
 
+// After the fit: the elasticities of the properties at the best point (calibrate/sensitivity.hpp),
+// the directions that change no property, and, when the targets were not met, whether the free
+// parameters can reach them at all and which other parameter would have to be freed.
+enum class SensitivityWhen { never, unmet, always };
+const char* name(SensitivityWhen w);  // "never", "unmet", "always"
+struct SensitivitySpec {
+  SensitivityWhen when = SensitivityWhen::unmet;
+  double step = 0.2;                    // relative step of each forward difference (p -> p (1 + step))
+  // The power laws are trusted this many steps from the point: each parameter within a factor
+  // (1 + step)^trust_steps (1.73 at the defaults), and within its bounds or schema range.
+  double trust_steps = 3.0;
+  std::vector<std::string> parameters;  // those parameters (default: default_sensitivity_candidates)
+};
+
 struct Budget {
   int max_evaluations = 60;
   double max_wall_s = 0;  // 0: no limit (checked between evaluations)
@@ -106,6 +131,7 @@ struct CalibrationSpec {
   std::string cache_dir{kSampleCache};  // sample cache: changes no result
   AlgorithmSpec algorithm;
   ScalingStart scaling;
+  SensitivitySpec sensitivity;
   Budget budget;
 
   int dimension() const { return static_cast<int>(free.size()); }
@@ -130,11 +156,20 @@ nlohmann::json to_json(const CalibrationSpec& s);
 // cache directory, which change neither the evaluations nor their order.
 nlohmann::json identity_json(const CalibrationSpec& s);
 
+// The parameters not free that the sensitivity stage tries by default: those that shape the
+// intact response (friction, rolling_coefficient, spreading_ratio, the bonding rule's
+// bond_gap or bond_coordination, and every Table 1 stiffness or strength left
+// fixed) with a positive value. Not density (a quasi-static test does not feel it),
+// alpha_critical (weathering only), residual_ratio (post-failure only) or
+// moment_stiffness_factor (a small effect; list it to try it).
+std::vector<std::string> default_sensitivity_candidates(const CalibrationSpec& s);
+
 // The default scale of a parameter: the micro-parameter schema's (log for stiffnesses, moduli,
 // strengths and density, else linear).
 Scale default_scale(const std::string& parameter);
 
-// The spec JSON of the registry test "ucs" or "brazilian".
+// The spec JSON of the registry test "ucs" or "brazilian", and its lab settings.
 nlohmann::json test_spec(const CalibrationSpec& s, const std::string& test);
+const lab::LabSettings& lab_settings(const CalibrationSpec& s, const std::string& test);
 
 }  // namespace dem::calibrate

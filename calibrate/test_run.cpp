@@ -1,5 +1,6 @@
 #include "calibrate/test_run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -19,16 +20,15 @@ std::optional<std::string> check_value(const TestOutcome& out, const char* name)
 
 }  // namespace
 
-std::optional<std::string> check_outcome(LabTest test, const TestOutcome& out) {
-  if (test == LabTest::uniaxial) {
-    for (const char* n : {"E", "nu", "ucs"})
-      if (auto e = check_value(out, n)) return e;
-    return std::nullopt;
-  }
-  return check_value(out, "tensile");
+std::optional<std::string> check_outcome(const std::string& test, const TestOutcome& out) {
+  for (Property p : kProperties)
+    if (property_source(p).test == test)
+      if (auto e = check_value(out, property_source(p).outcome)) return e;
+  return std::nullopt;
 }
 
-store::RunResult run_test(const MacroModel& model, LabTest test, const lab::MicroParams& p, std::uint64_t seed) {
+store::RunResult run_test(const MacroModel& model, const std::string& test, const lab::MicroParams& p,
+                          std::uint64_t seed) {
   const TestOutcome out = model.run(test, p, seed);
   if (auto err = check_outcome(test, out)) throw std::runtime_error(*err);
   store::RunResult result;
@@ -41,18 +41,18 @@ store::RunResult run_test(const MacroModel& model, LabTest test, const lab::Micr
   return result;
 }
 
-nlohmann::json test_work(LabTest test, const lab::MicroParams& p, std::uint64_t seed) {
-  return {{"test", scene_name(test)}, {"params", lab::to_json(p)}, {"seed", seed}};
+nlohmann::json test_work(const std::string& test, const lab::MicroParams& p, std::uint64_t seed) {
+  return {{"test", test}, {"params", lab::to_json(p)}, {"seed", seed}};
 }
 
 cluster::Handler test_handler(const MacroModel& model) {
   return [model](const nlohmann::json& work, const std::function<void(const cluster::Progress&)>&) {
     const std::string test = work.at("test").get<std::string>();
-    if (test != scene_name(LabTest::uniaxial) && test != scene_name(LabTest::brazilian))
+    const auto& tests = calibration_tests();
+    if (std::find(tests.begin(), tests.end(), test) == tests.end())
       throw std::runtime_error("calibration work names an unknown test '" + test + "'");
-    const LabTest t = test == scene_name(LabTest::uniaxial) ? LabTest::uniaxial : LabTest::brazilian;
     cluster::ServedRun run;
-    run.result = run_test(model, t, lab::micro_params_from_json(work.at("params"), "calibration work"),
+    run.result = run_test(model, test, lab::micro_params_from_json(work.at("params"), "calibration work"),
                           work.at("seed").get<std::uint64_t>());
     return run;
   };

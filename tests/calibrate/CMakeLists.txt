@@ -7,6 +7,7 @@ dem_add_test_suite(calibrate_unit_tests LABEL unit
     optimiser_test.cpp
     holdout_test.cpp
     polish_test.cpp
+    sensitivity_test.cpp
     report_test.cpp
     cli_test.cpp
   LIBS dem_calibrate dem_store)

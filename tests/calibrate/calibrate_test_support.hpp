@@ -28,7 +28,7 @@ inline dem::calibrate::CalibrationSpec shipped_spec() { return dem::calibrate::l
 // The fake model, counting its calls; `fail` (if set) decides when a call throws.
 struct CountingModel {
   std::shared_ptr<std::atomic<int>> calls = std::make_shared<std::atomic<int>>(0);
-  std::function<bool(dem::calibrate::LabTest, const dem::lab::MicroParams&, std::uint64_t)> fail;
+  std::function<bool(const std::string&, const dem::lab::MicroParams&, std::uint64_t)> fail;
   std::string message = "specimen collapsed";
 
   dem::calibrate::MacroModel model() const {
@@ -37,7 +37,7 @@ struct CountingModel {
     auto counter = calls;
     auto should_fail = fail;
     auto text = message;
-    fake.run = [inner, counter, should_fail, text](dem::calibrate::LabTest t, const dem::lab::MicroParams& p,
+    fake.run = [inner, counter, should_fail, text](const std::string& t, const dem::lab::MicroParams& p,
                                                     std::uint64_t seed) {
       counter->fetch_add(1);
       if (should_fail && should_fail(t, p, seed)) throw std::runtime_error(text);

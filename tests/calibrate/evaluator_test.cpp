@@ -104,8 +104,8 @@ TEST_CASE("an exception in the model fails the evaluation with its reason and a 
   ResultsDb db(dir.file("dem.sqlite"));
   const CalibrationSpec spec = calibrate_test::shipped_spec();
   CountingModel counting;
-  counting.fail = [](LabTest t, const dem::lab::MicroParams& p, std::uint64_t seed) {
-    return t == LabTest::uniaxial && seed == 2 && p.contact.particle.kn > 5e8;
+  counting.fail = [](const std::string& t, const dem::lab::MicroParams& p, std::uint64_t seed) {
+    return t == "ucs" && seed == 2 && p.contact.particle.kn > 5e8;
   };
   EvaluatorOptions o;
   o.db = &db;
@@ -135,9 +135,9 @@ TEST_CASE("an outcome that is not a positive finite number fails the evaluation"
   const CalibrationSpec spec = calibrate_test::shipped_spec();
   MacroModel m = fake_macro_model();
   auto inner = m.run;
-  m.run = [inner](LabTest t, const dem::lab::MicroParams& p, std::uint64_t seed) {
+  m.run = [inner](const std::string& t, const dem::lab::MicroParams& p, std::uint64_t seed) {
     TestOutcome out = inner(t, p, seed);
-    if (t == LabTest::brazilian) out.values["tensile"] = std::nan("");
+    if (t == "brazilian") out.values["tensile"] = std::nan("");
     return out;
   };
   Evaluator ev(spec, m, {});
@@ -305,6 +305,6 @@ TEST_CASE("evaluation keys depend on the parameters to 12 digits and on the spec
   Evaluator ev3(longer, fake_macro_model(), {});
   CHECK(ev3.evaluation_key(spec.base) == ev.evaluation_key(spec.base));
   // run keys differ by test and seed
-  CHECK(ev.run_key(LabTest::uniaxial, spec.base, 1) != ev.run_key(LabTest::brazilian, spec.base, 1));
-  CHECK(ev.run_key(LabTest::uniaxial, spec.base, 1) != ev.run_key(LabTest::uniaxial, spec.base, 2));
+  CHECK(ev.run_key("ucs", spec.base, 1) != ev.run_key("brazilian", spec.base, 1));
+  CHECK(ev.run_key("ucs", spec.base, 1) != ev.run_key("ucs", spec.base, 2));
 }

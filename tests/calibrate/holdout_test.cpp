@@ -23,9 +23,9 @@ MacroModel biased_for_new_seeds(double bias, double noise) {
   MacroModel m = fake_macro_model(FakeModelOptions{noise});
   auto inner = m.run;
   m.id += "-biased";
-  m.run = [inner, bias](LabTest t, const dem::lab::MicroParams& p, std::uint64_t seed) {
+  m.run = [inner, bias](const std::string& t, const dem::lab::MicroParams& p, std::uint64_t seed) {
     TestOutcome o = inner(t, p, seed);
-    if (seed >= 100 && t == LabTest::uniaxial) o.values["ucs"] *= bias;
+    if (seed >= 100 && t == "ucs") o.values["ucs"] *= bias;
     return o;
   };
   return m;

@@ -64,7 +64,7 @@ TEST_CASE("COBYLA and Nelder-Mead run to a plain-words result", "[calibrate][opt
     const CalibrationResult r = run_calibration(spec, fake_macro_model());
     CHECK(r.best.has_value());
     const std::vector<std::string> words = {"targets met", "targets met on the training seeds only",
-                                            "converged short of the targets", "budget exhausted", "stalled",
+                                            "converged short of the targets", "budget exhausted", "stalled", "infeasible",
                                             "roundoff-limited", "forced stop", "failure"};
     CHECK(std::find(words.begin(), words.end(), r.result) != words.end());
     CHECK(r.history.size() <= 150);
@@ -75,6 +75,7 @@ TEST_CASE("the physics-informed start rescales stiffnesses by E_target / E and s
           "[calibrate][optimiser]") {
   CalibrationSpec spec = calibrate_test::shipped_spec();
   spec.budget.max_evaluations = 3;
+  spec.sensitivity.when = SensitivityWhen::never;  // the start alone
   const CalibrationResult r = run_calibration(spec, fake_macro_model());
   REQUIRE(r.history.size() == 3);
   CHECK(r.history[0].phase == "start");
@@ -137,6 +138,7 @@ TEST_CASE("the scaling start saves evaluations on the fake model", "[calibrate][
 TEST_CASE("the budget stops the calibration with 'budget exhausted'", "[calibrate][optimiser]") {
   CalibrationSpec spec = calibrate_test::shipped_spec();
   spec.budget.max_evaluations = 7;
+  spec.sensitivity.when = SensitivityWhen::never;  // its reach step would meet the targets
   const CalibrationResult r = run_calibration(spec, fake_macro_model());
   CHECK(r.history.size() == 7);
   CHECK(r.result == "budget exhausted");
@@ -166,7 +168,7 @@ TEST_CASE("model failures during the optimisation are recorded and the best succ
   spec.budget.max_evaluations = 200;
   CountingModel counting;
   // fails for stiff bonds: part of the search space is a failure region
-  counting.fail = [](LabTest, const dem::lab::MicroParams& p, std::uint64_t) { return p.contact.bond.modulus > 2.0e7; };
+  counting.fail = [](const std::string&, const dem::lab::MicroParams& p, std::uint64_t) { return p.contact.bond.modulus > 2.0e7; };
   const CalibrationResult r = run_calibration(spec, counting.model());
   int failed = 0;
   for (const auto& e : r.history) {
@@ -193,17 +195,25 @@ TEST_CASE("resuming replays the finished evaluations without a model call and co
 
   CountingModel first;
   const CalibrationResult a = run_calibration(spec, first.model(), o);
-  CHECK(a.history.size() == 8);
-  // 3 seeds x 2 tests per evaluation, and the best point once on the 3 holdout seeds
+  CHECK(a.history.size() == 9);  // the budget, then the sensitivity stage's reach step
+  CHECK(a.history.back().phase == "reach");
+  // 3 seeds x 2 tests per evaluation, the best point once on the 3 holdout seeds, and (targets
+  // unmet) one forward difference per sensitivity parameter on the training seeds; the best
+  // point's own sensitivity runs are found in the database.
   const int holdout_runs = static_cast<int>(spec.holdout_seeds.size()) * 2;
-  CHECK(first.count() == 8 * 6 + holdout_runs);
+  REQUIRE(a.sensitivity.has_value());
+  const int sensitivity_runs = static_cast<int>(a.sensitivity->parameters.size()) * 6;
+  CHECK(a.sensitivity->parameters.size() == spec.free.size() + spec.sensitivity.parameters.size());
+  CHECK(first.count() == 9 * 6 + holdout_runs + sensitivity_runs);
   REQUIRE(a.holdout.has_value());
   CHECK(a.holdout->phase == "holdout");
 
   CountingModel second;  // same spec, same budget: everything replayed
   const CalibrationResult b = run_calibration(spec, second.model(), o);
-  CHECK(second.count() == 0);  // the holdout runs are stored too
-  CHECK(b.replayed == 8);
+  CHECK(second.count() == 0);  // the holdout and sensitivity runs are stored too
+  REQUIRE(b.sensitivity.has_value());
+  CHECK(b.sensitivity->elasticity == a.sensitivity->elasticity);
+  CHECK(b.replayed == 9);
   REQUIRE(b.holdout.has_value());
   CHECK(b.holdout->replayed);
   CHECK(b.holdout->mean == a.holdout->mean);

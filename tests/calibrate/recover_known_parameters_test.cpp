@@ -34,8 +34,8 @@ TEST_CASE("a calibration of kn and the bond tensile strength recovers the parame
   lab::MicroParams truth;
   truth.contact.particle.kn = 2.0e8;
   truth.contact.bond.tensile_strength = 11.0e6;
-  const TestOutcome u = model.run(LabTest::uniaxial, truth, 1);
-  const TestOutcome b = model.run(LabTest::brazilian, truth, 1);
+  const TestOutcome u = model.run("ucs", truth, 1);
+  const TestOutcome b = model.run("brazilian", truth, 1);
 
   j["targets"] = {{"E", {{"value", u.values.at("E")}, {"tolerance", 0.02}}},
                   {"nu", {{"value", u.values.at("nu")}, {"tolerance", 0.02}}},
@@ -63,8 +63,8 @@ TEST_CASE("a calibration of kn and the bond tensile strength recovers the parame
   REQUIRE(r.holdout->ok);
   std::array<double, 4> truth_mean{};
   for (std::uint64_t seed : spec.holdout_seeds) {
-    const TestOutcome hu = model.run(LabTest::uniaxial, truth, seed);
-    const TestOutcome hb = model.run(LabTest::brazilian, truth, seed);
+    const TestOutcome hu = model.run("ucs", truth, seed);
+    const TestOutcome hb = model.run("brazilian", truth, seed);
     truth_mean[0] += hu.values.at("E");
     truth_mean[1] += hu.values.at("nu");
     truth_mean[2] += hu.values.at("ucs");
