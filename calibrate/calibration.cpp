@@ -277,7 +277,7 @@ class Driver {
   std::optional<EvaluationRecord> check_holdout(const EvaluationRecord& best) {
     if (spec_.holdout_seeds.empty() || (options_.stop && options_.stop->load())) return std::nullopt;
     CalibrationSpec holdout = spec_;
-    holdout.seeds = spec_.holdout_seeds;
+    holdout.seeds = spec_.holdout_seeds;  // the same form: per test if the holdout gives lists per test
     EvaluatorOptions o = evaluator_options();
     o.on_evaluation = nullptr;  // not part of the fit's history, stop rules or progress
     o.campaign_name = (o.campaign_name.empty() ? spec_.name : o.campaign_name) + " holdout";

@@ -293,7 +293,6 @@ void Evaluator::run_pool(std::vector<Task>& tasks) {
 
 void Evaluator::finish(Pending& pending, std::vector<Task>& tasks) {
   EvaluationRecord& r = pending.record;
-  const std::size_t seeds = spec_.seeds.size();
   std::array<std::vector<double>, kPropertyCount> values;
   std::string error;
   double finished = 0;
@@ -314,7 +313,8 @@ void Evaluator::finish(Pending& pending, std::vector<Task>& tasks) {
   r.wall_s = finished;
   if (error.empty()) {
     for (int k = 0; k < kPropertyCount; ++k) {
-      if (values[k].size() != seeds) error = "internal: missing seed results";
+      if (values[k].size() != spec_.seeds.count(kProperties[static_cast<std::size_t>(k)]))
+        error = "internal: missing seed results";
       r.mean[k] = mean(values[k]);
       r.scatter[k] = sample_sd(values[k]);
     }
@@ -390,16 +390,20 @@ std::vector<EvaluationRecord> Evaluator::evaluate(const std::vector<std::vector<
     pending.push_back(std::move(pe));
   }
 
-  // Every test of every new evaluation in one pool, in (evaluation, seed, test) order.
+  // Every test of every new evaluation in one pool, in (evaluation, seed position, test) order;
+  // a test with fewer seeds than another drops out of the later positions.
   std::vector<Task> tasks;
+  std::size_t positions = 0;
+  for (const std::string& test : calibration_tests()) positions = std::max(positions, spec_.seeds.of(test).size());
   for (std::size_t e = 0; e < pending.size(); ++e)
-    for (std::size_t s = 0; s < spec_.seeds.size(); ++s)
+    for (std::size_t s = 0; s < positions; ++s)
       for (const std::string& test : calibration_tests()) {
+        if (s >= spec_.seeds.of(test).size()) continue;
         Task t;
         t.pending = pending[e].record.index;
         t.test = test;
         t.seed_index = s;
-        t.seed = spec_.seeds[s];
+        t.seed = spec_.seeds.of(test)[s];
         t.params = &pending[e].record.params;
         t.evaluation_id = pending[e].evaluation_id;
         tasks.push_back(std::move(t));

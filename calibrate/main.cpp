@@ -56,7 +56,7 @@ void add_common(CLI::App& app, CommonOptions& o) {
   app.add_flag("--json", o.json, "print exactly one JSON object on stdout");
   app.add_option("--max-evaluations", o.max_evaluations, "evaluation budget (overrides budget.max_evaluations)")
       ->check(CLI::Range(1, 100000));
-  app.add_option("--seeds", o.seeds, "use packing seeds 1..K (overrides seeds)")->check(CLI::Range(1, 64));
+  app.add_option("--seeds", o.seeds, "use packing seeds 1..K for every test (overrides seeds)")->check(CLI::Range(1, 64));
   app.add_option("--threads", o.threads, "test runs at once x threads per run (default: all cores)")
       ->check(CLI::Range(1, 4096));
   app.add_flag("--quiet", o.quiet, "no progress lines on stderr");
@@ -92,8 +92,9 @@ void apply_converged(CalibrationSpec& spec, const CommonOptions& o) {
 void apply_overrides(CalibrationSpec& spec, const CommonOptions& o) {
   if (o.max_evaluations > 0) spec.budget.max_evaluations = o.max_evaluations;
   if (o.seeds > 0) {
-    spec.seeds.clear();
-    for (int s = 1; s <= o.seeds; ++s) spec.seeds.push_back(static_cast<std::uint64_t>(s));
+    std::vector<std::uint64_t> seeds;
+    for (int s = 1; s <= o.seeds; ++s) seeds.push_back(static_cast<std::uint64_t>(s));
+    spec.seeds = seeds;
   }
   if (o.scaling_rounds >= 0) spec.scaling.rounds = o.scaling_rounds;
 }
@@ -105,7 +106,7 @@ int total_threads(const CommonOptions& o) {
 // Parallel test runs over the cores, and OpenMP threads inside each run for what is left.
 MacroModel make_model(const CalibrationSpec& spec, const CommonOptions& o, int& workers) {
   const int total = total_threads(o);
-  workers = std::min(total, static_cast<int>(2 * spec.seeds.size()));
+  workers = std::min(total, static_cast<int>(spec.seeds.runs()));
   if (o.model == "fake") return fake_macro_model();
   return real_macro_model(spec, std::max(1, total / workers), &dem::stop_requested());
 }

@@ -99,13 +99,32 @@ nlohmann::json property_json(const EvaluationRecord& r, int k, std::size_t n, co
           {"within_tolerance", within_tolerance(r.rel_error[static_cast<std::size_t>(k)], t)}};
 }
 
+// "101, 102, 103", or "ucs 101-105, brazilian 101-110" (runs of consecutive seeds shortened).
+std::string seed_list_text(const TestSeeds& seeds) {
+  const auto list = [](const std::vector<std::uint64_t>& v) {
+    std::string out;
+    for (std::size_t i = 0; i < v.size();) {
+      std::size_t j = i;
+      while (j + 1 < v.size() && v[j + 1] == v[j] + 1) ++j;
+      out += (out.empty() ? "" : ", ") + std::to_string(v[i]) + (j > i + 1 ? "-" + std::to_string(v[j]) : "");
+      if (j == i + 1) out += ", " + std::to_string(v[j]);
+      i = j + 1;
+    }
+    return out;
+  };
+  if (seeds.by_test.empty()) return list(seeds.all);
+  std::string out;
+  for (const auto& test : calibration_tests()) out += (out.empty() ? "" : "; ") + test + " " + list(seeds.of(test));
+  return out;
+}
+
 // {property: property_json} of the holdout check, or null without one.
 nlohmann::json holdout_json(const CalibrationSpec& spec, const CalibrationResult& result) {
   if (!result.holdout || !result.holdout->ok) return nullptr;
-  nlohmann::json j = {{"seeds", spec.holdout_seeds}};
+  nlohmann::json j = {{"seeds", to_json(spec.holdout_seeds)}};
   for (Property p : kProperties) {
     const int k = static_cast<int>(p);
-    j[name(p)] = property_json(*result.holdout, k, spec.holdout_seeds.size(), spec.targets[static_cast<std::size_t>(k)]);
+    j[name(p)] = property_json(*result.holdout, k, spec.holdout_seeds.count(p), spec.targets[static_cast<std::size_t>(k)]);
   }
   return j;
 }
@@ -125,7 +144,7 @@ nlohmann::json summary_json(const CalibrationSpec& spec, const CalibrationResult
     const Target& t = spec.targets[static_cast<std::size_t>(k)];
     nlohmann::json j = {{"target", t.value}, {"tolerance", t.tolerance}};
     if (best) {
-      j.update(property_json(*best, k, spec.seeds.size(), t));
+      j.update(property_json(*best, k, spec.seeds.count(p), t));
     } else {
       j["dem"] = j["scatter"] = j["se"] = j["ci95"] = j["rel_error"] = nullptr;
       j["within_tolerance"] = false;
@@ -160,7 +179,7 @@ nlohmann::json calibrated_json(const CalibrationSpec& spec, const CalibrationRes
     const int k = static_cast<int>(p);
     const Target& t = spec.targets[static_cast<std::size_t>(k)];
     targets[name(p)] = {{"value", t.value}, {"tolerance", t.tolerance}, {"weight", t.weight}};
-    achieved[name(p)] = property_json(*best, k, spec.seeds.size(), t);
+    achieved[name(p)] = property_json(*best, k, spec.seeds.count(p), t);
   }
   nlohmann::json free = nlohmann::json::array();
   for (const auto& f : spec.free) free.push_back(f.name);
@@ -173,8 +192,8 @@ nlohmann::json calibrated_json(const CalibrationSpec& spec, const CalibrationRes
                       {"holdout", holdout_json(spec, result)},
                       {"sensitivity", sensitivity_or_null(spec, result)},
                       {"free", free},
-                      {"seeds", spec.seeds},
-                      {"holdout_seeds", spec.holdout_seeds},
+                      {"seeds", to_json(spec.seeds)},
+                      {"holdout_seeds", to_json(spec.holdout_seeds)},
                       {"algorithm", name(spec.algorithm.name)},
                       {"evaluations", result.history.size()},
                       {"best_evaluation", best->index + 1},
@@ -316,10 +335,10 @@ void compact_rows(std::ostream& out, const CalibrationSpec& spec, const Evaluati
       continue;
     }
     const std::string met = within_tolerance(best->rel_error[k], t) ? "yes" : "no";
-    out << pad_cell(mean_and_error(p, *best, k, spec.seeds.size()), 23)
+    out << pad_cell(mean_and_error(p, *best, k, spec.seeds.count(p)), 23)
         << pad_cell(format_printf("%+.2f", best->rel_error[k] * 100), 9);
     if (holdout)
-      out << pad_cell(mean_and_error(p, *holdout, k, spec.holdout_seeds.size()), 23)
+      out << pad_cell(mean_and_error(p, *holdout, k, spec.holdout_seeds.count(p)), 23)
           << pad_cell(format_printf("%+.2f", holdout->rel_error[k] * 100), 9) << met << " / "
           << (within_tolerance(holdout->rel_error[k], t) ? "yes" : "no") << "\n";
     else
@@ -332,8 +351,7 @@ void compact_rows(std::ostream& out, const CalibrationSpec& spec, const Evaluati
 std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& result, bool wide) {
   const EvaluationRecord* best = best_record(result);
   std::ostringstream out;
-  out << "Calibration '" << spec.name << "' (" << name(spec.algorithm.name) << ", " << spec.seeds.size()
-      << " packing seeds)\n\n";
+  out << "Calibration '" << spec.name << "' (" << name(spec.algorithm.name) << ", " << spec.seeds.text() << ")\n\n";
   const EvaluationRecord* holdout = result.holdout && result.holdout->ok ? &*result.holdout : nullptr;
   if (!wide) compact_rows(out, spec, best, holdout);
   if (wide) {
@@ -347,19 +365,19 @@ std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& 
     out << pad_cell(label(p), 27) << pad_cell(with_unit(p, t.value), 12);
     if (best) {
       // One seed has no scatter to show: "-", not "0 GPa".
-      const bool one_seed = spec.seeds.size() < 2;
+      const bool one_seed = spec.seeds.count(p) < 2;
       out << pad_cell(with_unit(p, best->mean[k]), 12)
           << pad_cell(one_seed ? "-" : with_unit(p, best->scatter[k], "%.2g"), 14)
-          << pad_cell(one_seed ? "-" : with_unit(p, standard_error(*best, k, spec.seeds.size()), "%.2g"), 12)
+          << pad_cell(one_seed ? "-" : with_unit(p, standard_error(*best, k, spec.seeds.count(p)), "%.2g"), 12)
           << pad_cell(format_printf("%+.2f", best->rel_error[k] * 100), 9)
           << pad_cell(std::string(within_tolerance(best->rel_error[k], t) ? "yes" : "no") + " (+-" +
                      format_printf("%g", t.tolerance * 100) + " %)",
                  22);
       if (holdout)
         out << pad_cell(with_unit(p, holdout->mean[k]), 14)
-            << pad_cell(spec.holdout_seeds.size() < 2
+            << pad_cell(spec.holdout_seeds.count(p) < 2
                             ? "-"
-                            : with_unit(p, standard_error(*holdout, k, spec.holdout_seeds.size()), "%.2g"),
+                            : with_unit(p, standard_error(*holdout, k, spec.holdout_seeds.count(p)), "%.2g"),
                         12)
             << pad_cell(format_printf("%+.2f", holdout->rel_error[k] * 100), 9)
             << (within_tolerance(holdout->rel_error[k], t) ? "yes" : "no");
@@ -369,25 +387,25 @@ std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& 
     }
   }
   }
-  if (best && spec.seeds.size() > 1) {
+  if (best) {
     // Where the seeds are too few for the tolerance, "met" is decided by the packings' noise.
     bool header = false;
     for (Property p : kProperties) {
       const int k = static_cast<int>(p);
       const Target& t = spec.targets[static_cast<std::size_t>(k)];
-      if (resolved(*best, k, spec.seeds.size(), t)) continue;
-      if (!header) out << "\nNot resolved by " << spec.seeds.size() << " seeds (standard error above half the tolerance):\n";
+      if (spec.seeds.count(p) < 2 || resolved(*best, k, spec.seeds.count(p), t)) continue;
+      if (!header) out << "\nNot resolved by the training seeds (standard error above half the tolerance):\n";
       header = true;
-      const double se = standard_error(*best, k, spec.seeds.size()) / std::fabs(t.value);
-      out << "  " << pad_cell(name(p), 9) << format_printf("standard error %.2g %%", se * 100) << " against "
+      const double se = standard_error(*best, k, spec.seeds.count(p)) / std::fabs(t.value);
+      out << "  " << pad_cell(name(p), 9) << format_printf("standard error %.2g %%", se * 100) << " over "
+          << spec.seeds.count(p) << " seeds against "
           << format_printf("%g %%", t.tolerance * 50) << "; about " << seeds_to_resolve(*best, k, t)
           << " seeds would resolve it, or a tolerance of " << format_printf("%.2g %%", 2 * se * 100) << "\n";
     }
   }
   if (holdout) {
-    out << "\nHoldout: the calibrated point on " << spec.holdout_seeds.size() << " packing seeds the fit never saw (";
-    for (std::size_t i = 0; i < spec.holdout_seeds.size(); ++i) out << (i ? ", " : "") << spec.holdout_seeds[i];
-    out << ");\n  a training-holdout difference under two standard errors is seed noise.\n";
+    out << "\nHoldout: the calibrated point on " << spec.holdout_seeds.text() << " the fit never saw ("
+        << seed_list_text(spec.holdout_seeds) << ");\n  a training-holdout difference under two standard errors is seed noise.\n";
   } else if (spec.holdout_seeds.empty()) {
     out << "\nNo holdout seeds: the targets are checked on the training seeds only.\n";
   }

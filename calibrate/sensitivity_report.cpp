@@ -101,7 +101,7 @@ nlohmann::json sensitivity_json(const CalibrationSpec& spec, const Sensitivity& 
   return {{"evaluation", s.evaluation + 1},
           {"step", spec.sensitivity.step},
           {"trust_steps", spec.sensitivity.trust_steps},
-          {"seeds", spec.seeds},
+          {"seeds", to_json(spec.seeds)},
           {"parameters", parameters},
           {"null_directions", null},
           {"reach", reach},

@@ -57,6 +57,32 @@ const std::vector<std::string>& calibration_tests() {
   return tests;
 }
 
+const std::vector<std::uint64_t>& TestSeeds::of(const std::string& test) const {
+  const auto it = by_test.find(test);
+  return it == by_test.end() ? all : it->second;
+}
+
+std::size_t TestSeeds::runs() const {
+  std::size_t n = 0;
+  for (const auto& test : calibration_tests()) n += of(test).size();
+  return n;
+}
+
+std::string TestSeeds::text() const {
+  if (by_test.empty()) return std::to_string(all.size()) + " packing seeds";
+  std::string out;
+  for (const auto& test : calibration_tests())
+    out += (out.empty() ? "" : ", ") + test + " " + std::to_string(of(test).size());
+  return out + " packing seeds";
+}
+
+json to_json(const TestSeeds& s) {
+  if (s.by_test.empty()) return s.all;
+  json j = json::object();
+  for (const auto& test : calibration_tests()) j[test] = s.of(test);
+  return j;
+}
+
 const char* label(Property p) {
   switch (p) {
     case Property::E: return "Young's modulus E";
@@ -246,10 +272,21 @@ std::vector<std::uint64_t> parse_seeds(const json& j, const std::string& field =
   return out;
 }
 
-// Holdout seeds: a list as "seeds", or [] for no holdout check.
-std::vector<std::uint64_t> parse_holdout_seeds(const json& j) {
-  if (j.is_array() && j.empty()) return {};
-  return parse_seeds(j, "holdout_seeds");
+// A seed list or count for every test, or an object of them by test ({"ucs": 5, "brazilian":
+// [1, ..., 10]}; a test left out of the object gets none). Holdout seeds may be [] (no check).
+TestSeeds parse_test_seeds(const json& j, const std::string& field) {
+  const bool holdout = field == "holdout_seeds";
+  if (holdout && j.is_array() && j.empty()) return TestSeeds{};
+  if (!j.is_object()) return TestSeeds{parse_seeds(j, field)};
+  ObjectReader r(j, field, calibration_tests());
+  TestSeeds out;
+  for (const auto& test : calibration_tests()) {
+    if (!r.has(test)) fail(r.path(test), "missing: an object of seeds names every test (" + std::string("ucs, brazilian") + ")");
+    const json& list = r.at(test);
+    out.by_test[test] = holdout && list.is_array() && list.empty() ? std::vector<std::uint64_t>{}
+                                                                    : parse_seeds(list, r.path(test));
+  }
+  return out;
 }
 
 // The knobs a convergence study chooses (loading_speed, dt_factor, local_damping): the "lab"
@@ -430,12 +467,17 @@ CalibrationSpec parse_spec(const json& j) {
   s.free = parse_free(r.at("free"), s.fixed, s.base);
   for (const auto& f : s.free) lab::set_param(s.base, f.name, f.start);
   if (r.has("samples")) parse_samples(r.at("samples"), s);
-  if (r.has("seeds")) s.seeds = parse_seeds(r.at("seeds"));
-  if (r.has("holdout_seeds")) s.holdout_seeds = parse_holdout_seeds(r.at("holdout_seeds"));
-  for (std::size_t i = 0; i < s.holdout_seeds.size(); ++i)
-    if (std::find(s.seeds.begin(), s.seeds.end(), s.holdout_seeds[i]) != s.seeds.end())
-      fail("holdout_seeds[" + std::to_string(i) + "]",
-           "seed " + std::to_string(s.holdout_seeds[i]) + " is also a training seed (\"seeds\"): a holdout seed must be unseen");
+  if (r.has("seeds")) s.seeds = parse_test_seeds(r.at("seeds"), "seeds");
+  if (r.has("holdout_seeds")) s.holdout_seeds = parse_test_seeds(r.at("holdout_seeds"), "holdout_seeds");
+  for (const auto& test : calibration_tests()) {
+    const auto& training = s.seeds.of(test);
+    const auto& holdout = s.holdout_seeds.of(test);
+    const std::string field = s.holdout_seeds.by_test.empty() ? "holdout_seeds" : "holdout_seeds." + test;
+    for (std::size_t i = 0; i < holdout.size(); ++i)
+      if (std::find(training.begin(), training.end(), holdout[i]) != training.end())
+        fail(field + "[" + std::to_string(i) + "]", "seed " + std::to_string(holdout[i]) + " is also a training seed of " +
+                                                        test + " (\"seeds\"): a holdout seed must be unseen");
+  }
   if (r.has("lab")) parse_lab(r.at("lab"), s);
   for (const std::string test : {"ucs", "brazilian"})
     lab::lab_test(test, "spec").check(s.base, test_spec(s, test), test == "ucs" ? s.lab_ucs : s.lab_brazilian,
@@ -508,8 +550,8 @@ json to_json(const CalibrationSpec& s) {
       {"free", free},
       {"fixed", s.fixed},
       {"samples", {{"ucs", test_spec(s, "ucs")}, {"brazilian", test_spec(s, "brazilian")}}},
-      {"seeds", s.seeds},
-      {"holdout_seeds", s.holdout_seeds},
+      {"seeds", to_json(s.seeds)},
+      {"holdout_seeds", to_json(s.holdout_seeds)},
       {"lab",
        {{"ucs", test_knobs_json(s.lab_ucs)},
         {"brazilian", test_knobs_json(s.lab_brazilian)},

@@ -8,6 +8,7 @@
 // starts with the JSON path of the field ("free.kn.min: ...") and says what is allowed.
 #include <array>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -44,6 +45,24 @@ struct PropertySource {
 PropertySource property_source(Property p);
 // The lab tests a calibration runs, each once per seed and point: "ucs", "brazilian".
 const std::vector<std::string>& calibration_tests();
+
+// Packing seeds, one list for every test or a list per test: the Brazilian strength scatters
+// two to three times as much between packings as the uniaxial properties (docs/calibration.md)
+// and its test costs a third, so it may take more seeds for the same standard error.
+struct TestSeeds {
+  std::vector<std::uint64_t> all;                             // for every test without its own list
+  std::map<std::string, std::vector<std::uint64_t>> by_test;  // a test's own list
+
+  TestSeeds() = default;
+  TestSeeds(std::vector<std::uint64_t> seeds) : all(std::move(seeds)) {}  // NOLINT: a plain list is the common case
+  const std::vector<std::uint64_t>& of(const std::string& test) const;
+  std::size_t count(Property p) const { return of(property_source(p).test).size(); }
+  std::size_t runs() const;  // runs per point: seeds summed over calibration_tests
+  bool empty() const { return runs() == 0; }
+  // "3 packing seeds" or "ucs 5, brazilian 10 packing seeds".
+  std::string text() const;
+};
+nlohmann::json to_json(const TestSeeds& s);  // a list, or {"ucs": [...], "brazilian": [...]}
 
 struct Target {
   double value = 0;         // SI (Pa or -)
@@ -119,10 +138,10 @@ struct CalibrationSpec {
   nlohmann::json fixed = nlohmann::json::object();  // the overrides as given
   lab::UcsSpec ucs;              // the uniaxial specimen (registry test "ucs")
   lab::BrazilianSpec brazilian;  // the Brazilian disk (registry test "brazilian")
-  std::vector<std::uint64_t> seeds = {1, 2, 3};  // packing seeds, the same at every evaluation
+  TestSeeds seeds = std::vector<std::uint64_t>{1, 2, 3};  // packing seeds, the same at every evaluation
   // Packing seeds the fit never sees: the best point is run on them once at the end, and
   // "targets met" means met there (empty: no check, and the result says so).
-  std::vector<std::uint64_t> holdout_seeds = {101, 102, 103};
+  TestSeeds holdout_seeds = std::vector<std::uint64_t>{101, 102, 103};
   // Per test, since the converged loading rate, step and damping differ between them; the
   // "lab" section sets both, its "ucs" / "brazilian" objects one.
   lab::LabSettings lab_ucs, lab_brazilian;

@@ -8,6 +8,7 @@ dem_add_test_suite(calibrate_unit_tests LABEL unit
     holdout_test.cpp
     polish_test.cpp
     sensitivity_test.cpp
+    test_seeds_test.cpp
     report_test.cpp
     cli_test.cpp
   LIBS dem_calibrate dem_store)

@@ -63,7 +63,7 @@ TEST_CASE("an evaluation runs every seed x both tests and averages each property
   const auto exact = fake_properties(r.params);
   const double noise = FakeModelOptions{}.noise;
   std::vector<double> e, t;
-  for (std::uint64_t seed : spec.seeds) {
+  for (std::uint64_t seed : spec.seeds.all) {
     e.push_back(exact.youngs_modulus * fake_seed_factor(seed, 0, noise));
     t.push_back(exact.tensile_strength * fake_seed_factor(seed, 3, noise));
   }

@@ -35,8 +35,11 @@ MacroModel biased_for_new_seeds(double bias, double noise) {
 
 TEST_CASE("the shipped spec checks its fit on three unseen seeds", "[calibrate][holdout]") {
   const CalibrationSpec s = calibrate_test::shipped_spec();
-  REQUIRE(s.holdout_seeds.size() >= 3);
-  for (auto seed : s.holdout_seeds) CHECK(std::find(s.seeds.begin(), s.seeds.end(), seed) == s.seeds.end());
+  for (const auto& test : calibration_tests()) {
+    const auto& training = s.seeds.of(test);
+    REQUIRE(s.holdout_seeds.of(test).size() >= 3);
+    for (auto seed : s.holdout_seeds.of(test)) CHECK(std::find(training.begin(), training.end(), seed) == training.end());
+  }
 }
 
 TEST_CASE("a fit that holds on the holdout seeds is 'targets met'", "[calibrate][holdout]") {
@@ -69,7 +72,7 @@ TEST_CASE("a fit that fails on the holdout seeds says so and is not 'targets met
   CHECK(j["training_met"] == true);
   CHECK(j["holdout"]["ucs"]["within_tolerance"] == false);
   CHECK(j["holdout"]["E"]["within_tolerance"] == true);
-  CHECK(j["holdout"]["seeds"] == nlohmann::json(spec.holdout_seeds));
+  CHECK(j["holdout"]["seeds"] == to_json(spec.holdout_seeds));
   const nlohmann::json c = calibrated_json(spec, r);
   CHECK(c["calibration"]["holdout"]["ucs"]["rel_error"].get<double>() == Approx(r.holdout->rel_error[ucs]));
   CHECK(c["calibration"]["targets_met"] == false);
@@ -89,7 +92,7 @@ TEST_CASE("standard errors and 95 % intervals are the seed scatter over sqrt(n) 
   // t(0.975, 2) = 4.3027 (the table holds 4.303)
   CHECK(j["properties"]["ucs"]["ci95"].get<double>() == Approx(4.302652729911275 * sd / std::sqrt(3.0)).epsilon(1e-4));
   const double hsd = r.holdout->scatter[static_cast<std::size_t>(Property::ucs)];
-  CHECK(j["holdout"]["ucs"]["se"].get<double>() == Approx(hsd / std::sqrt(static_cast<double>(spec.holdout_seeds.size()))));
+  CHECK(j["holdout"]["ucs"]["se"].get<double>() == Approx(hsd / std::sqrt(static_cast<double>(spec.holdout_seeds.count(Property::ucs)))));
 }
 
 TEST_CASE("without holdout seeds the result says the targets were checked on the training seeds only",
@@ -117,7 +120,7 @@ TEST_CASE("a holdout seed that is also a training seed is refused, naming the fi
 
 TEST_CASE("with one training seed the table shows no seed scatter: '-', not zero", "[calibrate][holdout]") {
   CalibrationSpec spec = calibrate_test::shipped_spec();
-  spec.seeds = {1};
+  spec.seeds = std::vector<std::uint64_t>{1};
   spec.budget.max_evaluations = 3;
   const CalibrationResult r = run_calibration(spec, fake_macro_model());
   const std::string table = summary_table(spec, r);

@@ -200,7 +200,7 @@ TEST_CASE("resuming replays the finished evaluations without a model call and co
   // 3 seeds x 2 tests per evaluation, the best point once on the 3 holdout seeds, and (targets
   // unmet) one forward difference per sensitivity parameter on the training seeds; the best
   // point's own sensitivity runs are found in the database.
-  const int holdout_runs = static_cast<int>(spec.holdout_seeds.size()) * 2;
+  const int holdout_runs = static_cast<int>(spec.holdout_seeds.runs());
   REQUIRE(a.sensitivity.has_value());
   const int sensitivity_runs = static_cast<int>(a.sensitivity->parameters.size()) * 6;
   CHECK(a.sensitivity->parameters.size() == spec.free.size() + spec.sensitivity.parameters.size());

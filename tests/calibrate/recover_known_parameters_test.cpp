@@ -62,7 +62,7 @@ TEST_CASE("a calibration of kn and the bond tensile strength recovers the parame
   REQUIRE(r.holdout.has_value());
   REQUIRE(r.holdout->ok);
   std::array<double, 4> truth_mean{};
-  for (std::uint64_t seed : spec.holdout_seeds) {
+  for (std::uint64_t seed : spec.holdout_seeds.all) {
     const TestOutcome hu = model.run("ucs", truth, seed);
     const TestOutcome hb = model.run("brazilian", truth, seed);
     truth_mean[0] += hu.values.at("E");
@@ -72,7 +72,7 @@ TEST_CASE("a calibration of kn and the bond tensile strength recovers the parame
   }
   for (int k = 0; k < 4; ++k) {
     const auto& t = spec.targets[static_cast<std::size_t>(k)];
-    const double truth_error = truth_mean[static_cast<std::size_t>(k)] / static_cast<double>(spec.holdout_seeds.size()) / t.value - 1;
+    const double truth_error = truth_mean[static_cast<std::size_t>(k)] / static_cast<double>(spec.holdout_seeds.all.size()) / t.value - 1;
     INFO("property " << k << ": holdout error " << r.holdout->rel_error[static_cast<std::size_t>(k)] << ", truth's " << truth_error);
     CHECK(std::fabs(r.holdout->rel_error[static_cast<std::size_t>(k)] - truth_error) <= t.tolerance);
   }

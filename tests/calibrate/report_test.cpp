@@ -139,7 +139,7 @@ TEST_CASE("a progress line shows the evaluation, the errors, the best so far and
 TEST_CASE("a property whose seed scatter is too large for its tolerance is marked not resolved, with the seeds it needs",
           "[calibrate][report]") {
   CalibrationSpec spec = calibrate_test::shipped_spec();
-  spec.seeds = {1, 2, 3};
+  spec.seeds = std::vector<std::uint64_t>{1, 2, 3};
   CalibrationResult r;
   EvaluationRecord e;
   e.ok = true;
@@ -162,6 +162,6 @@ TEST_CASE("a property whose seed scatter is too large for its tolerance is marke
   CHECK(j["properties"]["tensile"]["seeds_to_resolve"].get<long>() ==
         static_cast<long>(std::ceil((2 * 0.109 / tol) * (2 * 0.109 / tol))));
   const std::string table = summary_table(spec, r);
-  CHECK_THAT(table, Contains("Not resolved by 3 seeds") && Contains("tensile") && Contains("standard error 6.3 %"));
+  CHECK_THAT(table, Contains("Not resolved by the training seeds") && Contains("tensile") && Contains("standard error 6.3 % over 3 seeds"));
   CHECK_THAT(table, !Contains("ucs      standard error"));
 }

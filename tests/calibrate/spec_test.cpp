@@ -59,7 +59,7 @@ TEST_CASE("the shipped campaigns/targets.json holds the Table 2 targets, five lo
     CHECK(f.start < f.max);
   }
   CHECK(s.free[0].start == 3.0e8);  // Table 1
-  CHECK(s.seeds == std::vector<std::uint64_t>{1, 2, 3});
+  CHECK(s.seeds.all == std::vector<std::uint64_t>{1, 2, 3});
   CHECK(s.algorithm.name == Algorithm::bobyqa);
   CHECK(s.algorithm.initial_step == 0.15);
   CHECK(s.scaling.rounds == 2);
@@ -81,7 +81,7 @@ TEST_CASE("a minimal spec gets the documented defaults", "[calibrate][spec]") {
   CHECK(s.free[1].scale == Scale::linear);    // coefficient: linear by default
   CHECK(s.free[0].start == 3.0e8);            // Table 1
   CHECK(s.free[1].start == 1.0);
-  CHECK(s.seeds.size() == 3);
+  CHECK(s.seeds.all.size() == 3);
   CHECK(s.algorithm.name == Algorithm::bobyqa);
   CHECK(s.algorithm.initial_step == 0.15);
   CHECK(s.budget.max_evaluations == 60);
@@ -105,7 +105,7 @@ TEST_CASE("fixed overrides change the base parameters and a seed count expands t
   j["seeds"] = 2;
   const CalibrationSpec s = parse_spec(j);
   CHECK(s.base.contact.bond.spreading_ratio == 0.2);
-  CHECK(s.seeds == std::vector<std::uint64_t>{1, 2});
+  CHECK(s.seeds.all == std::vector<std::uint64_t>{1, 2});
 }
 
 TEST_CASE("each malformed field is rejected with its JSON path and what is allowed", "[calibrate][spec]") {
