@@ -23,32 +23,20 @@
 #include "plot/chart.hpp"
 
 #include "common/format.hpp"
+#include "engine/lab/outcome_units.hpp"
 
 namespace dem::calibrate {
 
 namespace {
 
 
-// Value in the table's unit: GPa for E, MPa for strengths, - for nu.
-struct Unit {
-  double scale;
-  const char* name;
-};
-Unit unit(Property p) {
-  switch (p) {
-    case Property::E: return {1e9, "GPa"};
-    case Property::nu: return {1.0, ""};
-    case Property::ucs:
-    case Property::tensile: return {1e6, "MPa"};
-  }
-  return {1.0, ""};
-}
-
+// Value in the display unit of its outcome (engine/lab/outcome_units.hpp): GPa for E, MPa for
+// strengths, none for nu.
 std::string with_unit(Property p, double v, const char* fmt = "%.4g") {
-  const Unit u = unit(p);
+  const lab::OutcomeInfo& o = *lab::find_outcome(property_source(p).outcome);
   if (!std::isfinite(v)) return "-";
-  std::string s = format_printf(fmt, v / u.scale);
-  if (*u.name) s += std::string(" ") + u.name;
+  std::string s = format_printf(fmt, v / o.display_scale);
+  if (!o.display_unit.empty()) s += " " + o.display_unit;
   return s;
 }
 

@@ -23,6 +23,7 @@
 #include "engine/fields/vtk_writer.hpp"
 #include "engine/lab/converged_settings.hpp"
 #include "engine/lab/lab_registry.hpp"
+#include "engine/lab/outcome_units.hpp"
 
 namespace dem::cli {
 namespace {
@@ -214,11 +215,7 @@ std::vector<RunOutcome> run_all(const LabOptions& o, const lab::MicroParams& p, 
 }
 
 std::string show_value(const std::string& outcome, double v) {
-  if (outcome == "E") return format_number(v / 1e9, 4) + " GPa";
-  if (outcome == "nu" || outcome.find("ratio") != std::string::npos || outcome.find("share") != std::string::npos)
-    return format_number(v, 4);
-  if (outcome.find("failures") == 0) return format_number(v, 5);
-  return format_number(v / 1e6, 4) + " MPa";
+  return lab::format_outcome(outcome, v, outcome.rfind("failures", 0) == 0 ? 5 : 4);
 }
 
 int run(LabOptions& o) {

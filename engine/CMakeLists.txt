@@ -20,6 +20,7 @@ add_library(dem_engine
   lab/loading_control.cpp
   lab/inputs_reference.cpp
   lab/lab_result.cpp
+  lab/outcome_units.cpp
   lab/sample.cpp
   lab/rock_scene.cpp
   lab/platen_loading.cpp

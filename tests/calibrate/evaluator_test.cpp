@@ -46,7 +46,7 @@ pid_t dead_pid() {
 
 TEST_CASE("an evaluation runs every seed x both tests and averages each property over the seeds",
           "[calibrate][evaluator]") {
-  const CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationSpec spec = calibrate_test::basic_spec();
   CountingModel counting;
   EvaluatorOptions o;
   o.threads = 2;
@@ -79,7 +79,7 @@ TEST_CASE("an evaluation runs every seed x both tests and averages each property
 }
 
 TEST_CASE("a point met again in the same session is not run again", "[calibrate][evaluator]") {
-  const CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationSpec spec = calibrate_test::basic_spec();
   CountingModel counting;
   Evaluator ev(spec, counting.model(), {});
   const auto x = ev.space().start();
@@ -102,7 +102,7 @@ TEST_CASE("an exception in the model fails the evaluation with its reason and a 
           "[calibrate][evaluator]") {
   TempDir dir;
   ResultsDb db(dir.file("dem.sqlite"));
-  const CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationSpec spec = calibrate_test::basic_spec();
   CountingModel counting;
   counting.fail = [](const std::string& t, const dem::lab::MicroParams& p, std::uint64_t seed) {
     return t == "ucs" && seed == 2 && p.contact.particle.kn > 5e8;
@@ -132,7 +132,7 @@ TEST_CASE("an exception in the model fails the evaluation with its reason and a 
 }
 
 TEST_CASE("an outcome that is not a positive finite number fails the evaluation", "[calibrate][evaluator]") {
-  const CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationSpec spec = calibrate_test::basic_spec();
   MacroModel m = fake_macro_model();
   auto inner = m.run;
   m.run = [inner](const std::string& t, const dem::lab::MicroParams& p, std::uint64_t seed) {
@@ -152,7 +152,7 @@ TEST_CASE("the database holds each evaluation with its parameters, metrics and p
           "[calibrate][evaluator]") {
   TempDir dir;
   ResultsDb db(dir.file("dem.sqlite"));
-  const CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationSpec spec = calibrate_test::basic_spec();
   EvaluatorOptions o;
   o.db = &db;
   Evaluator ev(spec, fake_macro_model(), o);
@@ -191,7 +191,7 @@ TEST_CASE("a finished evaluation is replayed from the database without running t
           "[calibrate][evaluator]") {
   TempDir dir;
   ResultsDb db(dir.file("dem.sqlite"));
-  const CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationSpec spec = calibrate_test::basic_spec();
   EvaluatorOptions o;
   o.db = &db;
   CountingModel first;
@@ -215,7 +215,7 @@ TEST_CASE("a finished evaluation is replayed from the database without running t
 TEST_CASE("after a kill mid-evaluation only the unfinished runs are run again", "[calibrate][evaluator]") {
   TempDir dir;
   const std::string path = dir.file("dem.sqlite");
-  const CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationSpec spec = calibrate_test::basic_spec();
   EvaluationRecord original;
   {
     ResultsDb db(path);
@@ -252,7 +252,7 @@ TEST_CASE("after a kill mid-evaluation only the unfinished runs are run again", 
 }
 
 TEST_CASE("the same points give bit-identical evaluations whatever the thread count", "[calibrate][evaluator]") {
-  const CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationSpec spec = calibrate_test::basic_spec();
   const auto points = latin_hypercube(5, spec.dimension(), 7);
   std::vector<std::vector<EvaluationRecord>> runs;
   for (int threads : {1, 2, 5}) {
@@ -287,7 +287,7 @@ TEST_CASE("the Latin hypercube puts one point in every stratum of every dimensio
 }
 
 TEST_CASE("evaluation keys depend on the parameters to 12 digits and on the spec", "[calibrate][evaluator]") {
-  const CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationSpec spec = calibrate_test::basic_spec();
   Evaluator ev(spec, fake_macro_model(), {});
   dem::lab::MicroParams p = spec.base;
   const std::string k = ev.evaluation_key(p);

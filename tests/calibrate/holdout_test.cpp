@@ -43,7 +43,7 @@ TEST_CASE("the shipped spec checks its fit on three unseen seeds", "[calibrate][
 }
 
 TEST_CASE("a fit that holds on the holdout seeds is 'targets met'", "[calibrate][holdout]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   const CalibrationResult r = run_calibration(spec, fake_macro_model(FakeModelOptions{0.0}));
   REQUIRE(r.holdout.has_value());
   CHECK(r.training_met);
@@ -55,7 +55,7 @@ TEST_CASE("a fit that holds on the holdout seeds is 'targets met'", "[calibrate]
 }
 
 TEST_CASE("a fit that fails on the holdout seeds says so and is not 'targets met'", "[calibrate][holdout]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   const CalibrationResult r = run_calibration(spec, biased_for_new_seeds(1.10, 0.0));
   REQUIRE(r.holdout.has_value());
   CHECK(r.training_met);
@@ -82,7 +82,7 @@ TEST_CASE("a fit that fails on the holdout seeds says so and is not 'targets met
 
 TEST_CASE("standard errors and 95 % intervals are the seed scatter over sqrt(n) and t(0.975, n - 1) times it",
           "[calibrate][holdout]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   const CalibrationResult r = run_calibration(spec, fake_macro_model());
   const nlohmann::json j = summary_json(spec, r);
   const auto& best = r.history.at(static_cast<std::size_t>(*r.best));
@@ -119,7 +119,7 @@ TEST_CASE("a holdout seed that is also a training seed is refused, naming the fi
 }
 
 TEST_CASE("with one training seed the table shows no seed scatter: '-', not zero", "[calibrate][holdout]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.seeds = std::vector<std::uint64_t>{1};
   spec.budget.max_evaluations = 3;
   const CalibrationResult r = run_calibration(spec, fake_macro_model());

@@ -38,7 +38,7 @@ int count_phase(const CalibrationResult& r, const std::string& phase) {
 TEST_CASE("BOBYQA, SBPLX and global reach the fake model's optimum within tolerance", "[calibrate][optimiser]") {
   for (Algorithm a : {Algorithm::bobyqa, Algorithm::sbplx, Algorithm::global}) {
     INFO(name(a));
-    CalibrationSpec spec = calibrate_test::shipped_spec();
+    CalibrationSpec spec = calibrate_test::basic_spec();
     spec.algorithm.name = a;
     spec.budget.max_evaluations = 200;
     const CalibrationResult r = run_calibration(spec, fake_macro_model());
@@ -58,7 +58,7 @@ TEST_CASE("BOBYQA, SBPLX and global reach the fake model's optimum within tolera
 TEST_CASE("COBYLA and Nelder-Mead run to a plain-words result", "[calibrate][optimiser]") {
   for (Algorithm a : {Algorithm::cobyla, Algorithm::neldermead}) {
     INFO(name(a));
-    CalibrationSpec spec = calibrate_test::shipped_spec();
+    CalibrationSpec spec = calibrate_test::basic_spec();
     spec.algorithm.name = a;
     spec.budget.max_evaluations = 150;
     const CalibrationResult r = run_calibration(spec, fake_macro_model());
@@ -73,7 +73,7 @@ TEST_CASE("COBYLA and Nelder-Mead run to a plain-words result", "[calibrate][opt
 
 TEST_CASE("the physics-informed start rescales stiffnesses by E_target / E and strengths by their ratios",
           "[calibrate][optimiser]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.budget.max_evaluations = 3;
   spec.sensitivity.when = SensitivityWhen::never;  // the start alone
   const CalibrationResult r = run_calibration(spec, fake_macro_model());
@@ -104,7 +104,7 @@ TEST_CASE("the physics-informed start rescales stiffnesses by E_target / E and s
 }
 
 TEST_CASE("the rescaled start is clipped to the bounds", "[calibrate][optimiser]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.targets[0].value = 50e9;  // E far beyond what the bounds allow
   const ParameterSpace space(spec);
   EvaluationRecord from;
@@ -122,7 +122,7 @@ TEST_CASE("the scaling start saves evaluations on the fake model", "[calibrate][
     INFO(name(a));
     std::vector<std::size_t> used;
     for (int rounds : {0, 2}) {
-      CalibrationSpec spec = calibrate_test::shipped_spec();
+      CalibrationSpec spec = calibrate_test::basic_spec();
       spec.algorithm.name = a;
       spec.scaling.rounds = rounds;
       spec.budget.max_evaluations = 300;
@@ -136,7 +136,7 @@ TEST_CASE("the scaling start saves evaluations on the fake model", "[calibrate][
 }
 
 TEST_CASE("the budget stops the calibration with 'budget exhausted'", "[calibrate][optimiser]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.budget.max_evaluations = 7;
   spec.sensitivity.when = SensitivityWhen::never;  // its reach step would meet the targets
   const CalibrationResult r = run_calibration(spec, fake_macro_model());
@@ -149,7 +149,7 @@ TEST_CASE("the budget stops the calibration with 'budget exhausted'", "[calibrat
 
 TEST_CASE("global screens a Latin hypercube in one parallel batch, then runs the local method",
           "[calibrate][optimiser]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.algorithm.name = Algorithm::global;
   spec.algorithm.screen_points = 12;
   spec.scaling.rounds = 0;
@@ -164,7 +164,7 @@ TEST_CASE("global screens a Latin hypercube in one parallel batch, then runs the
 
 TEST_CASE("model failures during the optimisation are recorded and the best successful point is kept",
           "[calibrate][optimiser]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.budget.max_evaluations = 200;
   CountingModel counting;
   // fails for stiff bonds: part of the search space is a failure region
@@ -188,7 +188,7 @@ TEST_CASE("resuming replays the finished evaluations without a model call and co
           "[calibrate][optimiser]") {
   TempDir dir;
   dem::store::ResultsDb db(dir.file("dem.sqlite"));
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.budget.max_evaluations = 8;
   CalibrationOptions o;
   o.db = &db;
@@ -240,7 +240,7 @@ TEST_CASE("resuming replays the finished evaluations without a model call and co
 TEST_CASE("the same spec twice gives the same evaluations", "[calibrate][optimiser]") {
   for (Algorithm a : {Algorithm::bobyqa, Algorithm::global}) {
     INFO(name(a));
-    CalibrationSpec spec = calibrate_test::shipped_spec();
+    CalibrationSpec spec = calibrate_test::basic_spec();
     spec.algorithm.name = a;
     spec.budget.max_evaluations = 100;
     CalibrationOptions one, two;
@@ -259,7 +259,7 @@ TEST_CASE("the same spec twice gives the same evaluations", "[calibrate][optimis
 }
 
 TEST_CASE("unreachable targets end with the best point hugging a bound", "[calibrate][optimiser]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.targets[0].value = 5e9;  // E beyond the stiffness bounds
   spec.budget.max_evaluations = 80;
   const CalibrationResult r = run_calibration(spec, fake_macro_model());
@@ -271,7 +271,7 @@ TEST_CASE("unreachable targets end with the best point hugging a bound", "[calib
 TEST_CASE("compare runs every algorithm from every start", "[calibrate][optimiser]") {
   TempDir dir;
   dem::store::ResultsDb db(dir.file("dem.sqlite"));
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.budget.max_evaluations = 150;
   CompareOptions o;
   o.algorithms = {Algorithm::bobyqa, Algorithm::sbplx};

@@ -67,7 +67,7 @@ TEST_CASE("to_params sets only the free parameters", "[calibrate][space]") {
 }
 
 TEST_CASE("the start coordinates of the shipped spec map back to Table 1", "[calibrate][space]") {
-  const CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationSpec spec = calibrate_test::basic_spec();
   const ParameterSpace s(spec);
   const auto x = s.start();
   REQUIRE(x.size() == 6);

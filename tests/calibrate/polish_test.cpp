@@ -53,7 +53,7 @@ TEST_CASE("difference points step forward, backward at the upper bound", "[calib
 }
 
 TEST_CASE("the polish meets the targets where the local method stopped short", "[calibrate][polish]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.scaling.rounds = 0;
   spec.algorithm.xtol_abs = 0.3;  // BOBYQA gives up after its first steps
   spec.algorithm.ftol_rel = 0;

@@ -17,7 +17,7 @@ using namespace dem::calibrate;
 namespace {
 
 const CalibrationResult& calibrated() {
-  static const CalibrationResult r = run_calibration(calibrate_test::shipped_spec(), fake_macro_model());
+  static const CalibrationResult r = run_calibration(calibrate_test::basic_spec(), fake_macro_model());
   return r;
 }
 
@@ -29,7 +29,7 @@ std::string slurp(const std::string& path) {
 }  // namespace
 
 TEST_CASE("the --json summary has the four properties with target, DEM mean, scatter and error", "[calibrate][report]") {
-  const CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationSpec spec = calibrate_test::basic_spec();
   const nlohmann::json j = summary_json(spec, calibrated());
   for (const char* p : {"E", "nu", "ucs", "tensile"}) {
     INFO(p);
@@ -52,7 +52,7 @@ TEST_CASE("the --json summary has the four properties with target, DEM mean, sca
 TEST_CASE("calibrated.json holds every micro-parameter and the calibration metadata, and reads back",
           "[calibrate][report]") {
   TempDir dir;
-  const CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationSpec spec = calibrate_test::basic_spec();
   const nlohmann::json j = calibrated_json(spec, calibrated());
   for (const auto& n : dem::lab::micro_param_names()) CHECK(j.at("parameters").contains(n));
   const auto& meta = j.at("calibration");
@@ -73,7 +73,7 @@ TEST_CASE("calibrated.json holds every micro-parameter and the calibration metad
 }
 
 TEST_CASE("no successful evaluation means nothing calibrated to write", "[calibrate][report]") {
-  const CalibrationSpec spec = calibrate_test::shipped_spec();
+  const CalibrationSpec spec = calibrate_test::basic_spec();
   CalibrationResult none;
   none.history.resize(2);
   CHECK_THROWS_WITH(calibrated_json(spec, none), Contains("no evaluation succeeded"));
@@ -99,7 +99,7 @@ TEST_CASE("the history chart is a PNG beside the output JSON", "[calibrate][repo
   TempDir dir;
   const std::string json_path = dir.file("results/calibrated.json");
   CHECK(chart_path_for(json_path) == dir.file("results/calibrated.png"));
-  write_history_chart(calibrate_test::shipped_spec(), calibrated(), chart_path_for(json_path));
+  write_history_chart(calibrate_test::basic_spec(), calibrated(), chart_path_for(json_path));
   const std::string png = slurp(dir.file("results/calibrated.png"));
   REQUIRE(png.size() > 1000);
   CHECK(png.substr(1, 3) == "PNG");
@@ -107,7 +107,7 @@ TEST_CASE("the history chart is a PNG beside the output JSON", "[calibrate][repo
 
 TEST_CASE("the table lists target, DEM mean, seed scatter, error and tolerance for each property",
           "[calibrate][report]") {
-  const std::string compact = summary_table(calibrate_test::shipped_spec(), calibrated());
+  const std::string compact = summary_table(calibrate_test::basic_spec(), calibrated());
   CHECK_THAT(compact, Contains("Training (SE)") && Contains("0.28 GPa +-2%") && Contains("Result:      targets met"));
   for (std::size_t at = 0, next; at < compact.size(); at = next + 1) {  // fits 100 columns
     next = compact.find('\n', at);
@@ -115,7 +115,7 @@ TEST_CASE("the table lists target, DEM mean, seed scatter, error and tolerance f
     INFO(compact.substr(at, next - at));
     CHECK(next - at <= 100);
   }
-  const std::string t = summary_table(calibrate_test::shipped_spec(), calibrated(), true);
+  const std::string t = summary_table(calibrate_test::basic_spec(), calibrated(), true);
   CHECK_THAT(t, Contains("Young's modulus E") && Contains("Poisson ratio nu") && Contains("Compressive strength UCS") &&
                     Contains("Tensile strength"));
   CHECK_THAT(t, Contains("0.28 GPa") && Contains("2.16 MPa") && Contains("0.33 MPa"));
@@ -138,7 +138,7 @@ TEST_CASE("a progress line shows the evaluation, the errors, the best so far and
 
 TEST_CASE("a property whose seed scatter is too large for its tolerance is marked not resolved, with the seeds it needs",
           "[calibrate][report]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.seeds = std::vector<std::uint64_t>{1, 2, 3};
   CalibrationResult r;
   EvaluationRecord e;

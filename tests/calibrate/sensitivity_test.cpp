@@ -35,7 +35,7 @@ MacroModel bounded_ratio_model() {
 }
 
 CalibrationSpec ratio_eight_spec() {
-  CalibrationSpec s = calibrate_test::shipped_spec();
+  CalibrationSpec s = calibrate_test::basic_spec();
   s.targets[static_cast<int>(Property::ucs)].value = 2.64e6;  // UCS / tensile = 8
   s.budget.max_evaluations = 300;  // room to come to rest: the verdict is for a fit that did
   return s;
@@ -102,7 +102,7 @@ TEST_CASE("null directions are the parameter changes that move no property", "[c
 }
 
 TEST_CASE("the fake model's sensitivities are its exponents and its targets are within reach", "[calibrate][sensitivity]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.sensitivity.when = SensitivityWhen::always;
   const CalibrationResult r = run_calibration(spec, fake_macro_model(FakeModelOptions{0.0}));
   REQUIRE(r.targets_met);
@@ -184,7 +184,7 @@ TEST_CASE("a target ratio the free parameters cannot reach ends 'infeasible' and
 
 TEST_CASE("a fit stopped short of reachable targets is not called infeasible, and its reach step closes in",
           "[calibrate][sensitivity]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.budget.max_evaluations = 1;  // the start only: E -43 %, nu -13 %, ucs +44 %, tensile +36 %
   spec.scaling.rounds = 0;
   const CalibrationResult r = run_calibration(spec, fake_macro_model(FakeModelOptions{0.0}));

@@ -40,10 +40,12 @@ TEST_CASE("the shipped campaigns/targets.json holds the Table 2 targets, five lo
   CHECK(s.targets[1].value == 0.30);
   CHECK(s.targets[2].value == 2.16e6);
   CHECK(s.targets[3].value == 0.33e6);
-  for (const Target& t : s.targets) {
-    CHECK(t.tolerance == 0.02);
-    CHECK(t.weight == 1.0);
-  }
+  // Tolerances that the shipped seeds resolve (docs/calibration.md, "Seeds and tolerances").
+  CHECK(s.targets[0].tolerance == 0.03);
+  CHECK(s.targets[1].tolerance == 0.02);
+  CHECK(s.targets[2].tolerance == 0.05);
+  CHECK(s.targets[3].tolerance == 0.07);
+  for (const Target& t : s.targets) CHECK(t.weight == 1.0);
   REQUIRE(s.free.size() == 6);
   // coordinate order is the canonical micro_param_names() order
   CHECK(s.free[0].name == "kn");
@@ -59,7 +61,10 @@ TEST_CASE("the shipped campaigns/targets.json holds the Table 2 targets, five lo
     CHECK(f.start < f.max);
   }
   CHECK(s.free[0].start == 3.0e8);  // Table 1
-  CHECK(s.seeds.all == std::vector<std::uint64_t>{1, 2, 3});
+  CHECK(s.seeds.of("ucs") == std::vector<std::uint64_t>{1, 2, 3, 4, 5, 6});
+  CHECK(s.seeds.of("brazilian").size() == 12);
+  CHECK(s.holdout_seeds.of("ucs").size() == 6);
+  CHECK(s.holdout_seeds.of("brazilian").size() == 12);
   CHECK(s.algorithm.name == Algorithm::bobyqa);
   CHECK(s.algorithm.initial_step == 0.15);
   CHECK(s.scaling.rounds == 2);

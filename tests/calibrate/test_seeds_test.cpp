@@ -94,7 +94,7 @@ TEST_CASE("per-test seeds are checked field by field", "[calibrate][seeds]") {
 
 TEST_CASE("an evaluation runs each test on its own seeds, and each property's statistics use them",
           "[calibrate][seeds]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.seeds.by_test = {{"ucs", {1, 2}}, {"brazilian", {1, 2, 3, 4, 5}}};
   RecordingModel recording;
   EvaluatorOptions o;
@@ -126,7 +126,7 @@ TEST_CASE("an evaluation runs each test on its own seeds, and each property's st
 }
 
 TEST_CASE("the holdout check uses each test's own holdout seeds", "[calibrate][seeds]") {
-  CalibrationSpec spec = calibrate_test::shipped_spec();
+  CalibrationSpec spec = calibrate_test::basic_spec();
   spec.holdout_seeds.by_test = {{"ucs", {101}}, {"brazilian", {101, 102, 103, 104}}};
   RecordingModel recording;
   const CalibrationResult r = run_calibration(spec, recording.model());

@@ -9,6 +9,7 @@
 
 #include "engine/lab/brazilian.hpp"
 #include "engine/lab/lab_registry.hpp"
+#include "engine/lab/outcome_units.hpp"
 #include "engine/lab/uniaxial.hpp"
 
 using namespace dem::lab;
@@ -167,5 +168,22 @@ TEST_CASE("every outcome a registered test declares is in what its run returns",
       REQUIRE(r.outcomes.count(o) == 1);
       CHECK(std::isfinite(r.outcomes.at(o)));
     }
+    // Every outcome a run returns has its unit and meaning in the one catalogue.
+    for (const auto& [o, value] : r.outcomes) {
+      INFO(o);
+      REQUIRE(find_outcome(o) != nullptr);
+      CHECK_FALSE(find_outcome(o)->unit.empty());
+    }
   }
+}
+
+TEST_CASE("outcomes print in the units rock mechanics writes them", "[lab][registry]") {
+  CHECK(format_outcome("E", 0.2514e9) == "0.2514 GPa");
+  CHECK(format_outcome("tensile", 0.328e6) == "0.328 MPa");
+  CHECK(format_outcome("peak_displacement", 0.00125) == "1.25 mm");
+  CHECK(format_outcome("nu", 0.32351) == "0.3235");
+  CHECK(format_outcome("failures_total", 1634.5, 5) == "1634.5");
+  CHECK(format_outcome("not_an_outcome", 2.5) == "2.5");
+  // One entry per name.
+  for (const auto& o : outcome_catalogue()) CHECK(find_outcome(o.name) == &o);
 }
