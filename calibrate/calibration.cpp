@@ -116,9 +116,17 @@ class Driver {
     out.first_within = evaluator_.first_within_tolerance();
     out.training_met = out.best && out.history[static_cast<std::size_t>(*out.best)].within_tolerance;
     if (out.best) out.holdout = check_holdout(out.history[static_cast<std::size_t>(*out.best)]);
-    out.targets_met = out.training_met && (!out.holdout || out.holdout->within_tolerance);
+    const bool met_by_means = out.training_met && (!out.holdout || out.holdout->within_tolerance);
+    if (out.best) {
+      const EvaluationRecord& b = out.history[static_cast<std::size_t>(*out.best)];
+      out.resolved = all_resolved(b.scatter, spec_.seeds, spec_.targets) &&
+                     (!out.holdout || all_resolved(out.holdout->scatter, spec_.holdout_seeds, spec_.targets));
+    }
+    out.targets_met = met_by_means && out.resolved;
     if (out.targets_met)
       out.result = out.holdout ? "targets met" : "targets met (no holdout seeds)";
+    else if (met_by_means)
+      out.result = "targets met by the means, not resolved by the seeds";
     else if (out.training_met)
       out.result = "targets met on the training seeds only";
     else if (out.sensitivity && !out.sensitivity->reachable() && stop_ != Stop::budget)

@@ -57,9 +57,13 @@ struct CalibrationResult {
   std::optional<Sensitivity> sensitivity;
   std::vector<std::string> sensitivity_failed;  // parameters whose difference evaluation failed (left out)
   bool training_met = false;          // the best point meets every tolerance on the training seeds
-  bool targets_met = false;           // ... and on the holdout seeds (training_met when there are none)
-  // Plain words: "targets met", "targets met (no holdout seeds)", "targets met on the training
-  // seeds only", "infeasible" (the fit came to rest short of the targets, and the sensitivity
+  // Every property's standard error at most half its tolerance, on the training seeds and (if
+  // any) the holdout seeds: "met" is then more than the draw of the packings.
+  bool resolved = false;
+  bool targets_met = false;           // ... and on the holdout seeds, and resolved on both
+  // Plain words: "targets met", "targets met (no holdout seeds)", "targets met by the means, not
+  // resolved by the seeds" (within every tolerance on both seed sets, but some standard error
+  // above half its tolerance), "targets met on the training seeds only", "infeasible" (the fit came to rest short of the targets, and the sensitivity
   // stage finds no step of the free parameters within their bounds and the trusted region that
   // reaches them), "budget exhausted", "stalled", or result_words.
   std::string result;

@@ -57,4 +57,25 @@ double failure_penalty(const std::vector<double>& objectives, const std::array<T
   return std::max(floor, 2.0 * worst);
 }
 
+double standard_error(double scatter, std::size_t n) {
+  return n > 0 ? scatter / std::sqrt(static_cast<double>(n)) : 0.0;
+}
+
+bool resolved(double scatter, std::size_t n, const Target& target) {
+  return n > 1 && standard_error(scatter, n) <= 0.5 * target.tolerance * std::fabs(target.value);
+}
+
+long seeds_to_resolve(double scatter, const Target& target) {
+  const double ratio = 2.0 * scatter / (target.tolerance * std::fabs(target.value));
+  return std::max(2L, static_cast<long>(std::ceil(ratio * ratio - 1e-9)));
+}
+
+bool all_resolved(const PropertyArray& scatter, const TestSeeds& seeds, const std::array<Target, kPropertyCount>& targets) {
+  for (Property p : kProperties) {
+    const auto k = static_cast<std::size_t>(p);
+    if (!resolved(scatter[k], seeds.count(p), targets[k])) return false;
+  }
+  return true;
+}
+
 }  // namespace dem::calibrate

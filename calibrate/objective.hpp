@@ -22,6 +22,16 @@ double objective(const PropertyArray& rel_errors, const std::array<Target, kProp
 bool within_tolerance(const PropertyArray& rel_errors, const std::array<Target, kPropertyCount>& targets);
 bool within_tolerance(double rel_error, const Target& target);
 
+// The standard error of a property's mean over n seeds (scatter / sqrt n), and whether n seeds
+// resolve it: n >= 2 and the standard error at most half its tolerance (relative to the target),
+// so that "met" and "not met" differ by more than the packings' noise.
+double standard_error(double scatter, std::size_t n);
+bool resolved(double scatter, std::size_t n, const Target& target);
+// The seeds that would resolve it at this scatter: n >= (2 sd / (tolerance |target|))^2, at least 2.
+long seeds_to_resolve(double scatter, const Target& target);
+// Every property resolved by its own test's seeds.
+bool all_resolved(const PropertyArray& scatter, const TestSeeds& seeds, const std::array<Target, kPropertyCount>& targets);
+
 // An objective value strictly below which every property is within its tolerance
 // (min_k w_k tol_k^2): NLopt's stopval.
 double stop_value(const std::array<Target, kPropertyCount>& targets);

@@ -56,21 +56,17 @@ nlohmann::json nullable(double v) { return std::isfinite(v) ? nlohmann::json(v) 
 
 // Standard error of a property's mean over the n seeds of an evaluation, and the 95 % half-width.
 double standard_error(const EvaluationRecord& r, int k, std::size_t n) {
-  return n > 0 ? r.scatter[static_cast<std::size_t>(k)] / std::sqrt(static_cast<double>(n)) : 0.0;
+  return calibrate::standard_error(r.scatter[static_cast<std::size_t>(k)], n);
 }
 double ci95(const EvaluationRecord& r, int k, std::size_t n) {
   return n > 1 ? student_t_975(n - 1) * standard_error(r, k, n) : 0.0;
 }
 
-// Whether n seeds resolve a property: its standard error at most half its tolerance (relative to
-// the target), so that "met" and "not met" differ by more than the seed noise.
 bool resolved(const EvaluationRecord& r, int k, std::size_t n, const Target& t) {
-  return n > 1 && standard_error(r, k, n) <= 0.5 * t.tolerance * std::fabs(t.value);
+  return calibrate::resolved(r.scatter[static_cast<std::size_t>(k)], n, t);
 }
-// The seeds that would resolve it at its present seed scatter: n >= (2 sd / (tolerance |target|))^2.
 long seeds_to_resolve(const EvaluationRecord& r, int k, const Target& t) {
-  const double ratio = 2.0 * r.scatter[static_cast<std::size_t>(k)] / (t.tolerance * std::fabs(t.value));
-  return std::max(2L, static_cast<long>(std::ceil(ratio * ratio - 1e-9)));
+  return calibrate::seeds_to_resolve(r.scatter[static_cast<std::size_t>(k)], t);
 }
 
 // One property of one evaluation over its n seeds: {dem, scatter, se, ci95, rel_error,
@@ -148,6 +144,7 @@ nlohmann::json summary_json(const CalibrationSpec& spec, const CalibrationResult
           {"result", result.result},
           {"targets_met", result.targets_met},
           {"training_met", result.training_met},
+          {"resolved", result.resolved},
           {"holdout", holdout_json(spec, result)},
           {"sensitivity", sensitivity_or_null(spec, result)},
           {"best_evaluation", best ? nlohmann::json(best->index + 1) : nlohmann::json(nullptr)},
@@ -188,6 +185,7 @@ nlohmann::json calibrated_json(const CalibrationSpec& spec, const CalibrationRes
                       {"result", result.result},
                       {"targets_met", result.targets_met},
                       {"training_met", result.training_met},
+                      {"resolved", result.resolved},
                       {"detail", result.detail}};
   return j;
 }

@@ -14,7 +14,8 @@ namespace dem::calibrate {
 
 // {"properties": {"E": {"target", "dem", "scatter", "se", "ci95", "rel_error", "tolerance",
 //  "within_tolerance"}, "nu": ..., "ucs": ..., "tensile": ...}, "evaluations": n, "wall_s": t,
-//  "result": "...", "targets_met" (on the holdout seeds), "training_met", "holdout": {"seeds",
+//  "result": "...", "targets_met" (on the holdout seeds too, and resolved), "training_met",
+//  "resolved" (every standard error at most half its tolerance on both seed sets), "holdout": {"seeds",
 //  "E": {"dem", "scatter", "se", "ci95", "rel_error", "within_tolerance"}, ...} or null,
 //  "best_evaluation" (1-based), "model_calls", "replayed", "parameters" (free values)}.
 // SI units. Without a successful evaluation dem, scatter and rel_error are null.
@@ -22,7 +23,7 @@ nlohmann::json summary_json(const CalibrationSpec& spec, const CalibrationResult
 
 // {"parameters": to_json(best parameters), "calibration": {"name", "spec_hash", "code_version",
 // "targets", "achieved", "holdout", "free", "seeds", "holdout_seeds", "algorithm", "evaluations",
-// "best_evaluation", "result", "targets_met", "training_met", "detail"}}: the form `study` reads (study/campaign.hpp resolve_parameters takes a
+// "best_evaluation", "result", "targets_met", "training_met", "resolved", "detail"}}: the form `study` reads (study/campaign.hpp resolve_parameters takes a
 // "parameters" member). Throws std::runtime_error when no evaluation succeeded.
 nlohmann::json calibrated_json(const CalibrationSpec& spec, const CalibrationResult& result);
 

@@ -128,3 +128,26 @@ TEST_CASE("with one training seed the table shows no seed scatter: '-', not zero
   CHECK_THAT(table, Contains(" (-) "));  // one seed: no standard error
   CHECK_THAT(summary_table(spec, r, true), !Contains(" 0 GPa") && Contains(" -  "));
 }
+
+TEST_CASE("targets met by the means but not resolved by the seeds are not 'targets met'", "[calibrate][holdout]") {
+  // The fake model with a 20 % seed scatter: 3 seeds leave a standard error of several per cent,
+  // above half of every 2 % tolerance, whatever the means do.
+  CalibrationSpec spec = calibrate_test::basic_spec();
+  for (auto& t : spec.targets) t.tolerance = 0.5;  // the means are met at once
+  const CalibrationResult loose = run_calibration(spec, fake_macro_model(FakeModelOptions{0.2}));
+  CHECK(loose.training_met);
+  // With 50 % tolerances 3 seeds resolve a 20 % scatter: met and resolved.
+  CHECK(loose.resolved);
+  CHECK(loose.result == "targets met");
+  // At 5 % the same 3 seeds do not resolve it (no holdout, so that only the training seeds decide).
+  for (auto& t : spec.targets) t.tolerance = 0.05;
+  spec.holdout_seeds = TestSeeds{};
+  spec.budget.max_evaluations = 200;
+  const CalibrationResult r = run_calibration(spec, fake_macro_model(FakeModelOptions{0.2}));
+  REQUIRE(r.training_met);
+  CHECK_FALSE(r.resolved);
+  CHECK_FALSE(r.targets_met);
+  CHECK(r.result == "targets met by the means, not resolved by the seeds");
+  CHECK(summary_json(spec, r)["resolved"] == false);
+  CHECK(calibrated_json(spec, r)["calibration"]["targets_met"] == false);
+}
