@@ -237,7 +237,7 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
     r.curve.push_back(pt);
     marks.add(pt.displacement, pt.shear_stress, pt.failures.total(), control.speed());
     const bool past_peak = marks.cracked && pt.displacement > marks.peak_x;
-    if (past_peak && !st.peak_written && pt.shear_stress < 0.97 * marks.peak_stress && context.snapshot) {
+    if (past_peak && !st.peak_written && pt.shear_stress < kPostPeakShare * marks.peak_stress && context.snapshot) {
       snapshot({"peak", pt.displacement});
       st.peak_written = true;
     }
@@ -261,7 +261,10 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
       r.residual_stress = mean_over(r.curve, pt.displacement - w, pt.displacement);
       break;
     }
-    if (control.adaptive()) move_walls(control.update(sim.max_bond_utilisation(), pt.failures.total()), pt.displacement);
+    if (control.adaptive()) {
+      const bool dropped = past_peak && pt.shear_stress < kPostPeakShare * marks.peak_stress;
+      move_walls(control.update(sim.max_bond_utilisation(), pt.failures.total(), dropped), pt.displacement);
+    }
     // Between two curve points: where a checkpoint is taken, before the progress report (which
     // throws to stop an interrupted run; a stop makes the checkpoint due).
     if (checkpoint.offered() && checkpoint.due()) {

@@ -31,7 +31,9 @@ const schema::Schema<LabSettings>& lab_settings_schema() {
         schema::choice<S, Loading>(
             "loading", "how the platens or shear walls move", [](S& s) -> Loading& { return s.loading; },
             {{Loading::fixed, {"fixed", "at loading_speed throughout"}},
-             {Loading::adaptive, {"adaptive", "faster while no bond is near failure and none breaks (engine/lab/loading_control.hpp)"}}}),
+             {Loading::adaptive, {"adaptive", "faster while no bond is near failure and none breaks (engine/lab/loading_control.hpp)"}},
+             {Loading::adaptive_to_peak,
+              {"adaptive_to_peak", "as adaptive until the stress has dropped past the peak, then at loading_speed to the end"}}}),
         schema::number<S>("speed_factor", "-", Range::closed(1, 64), "adaptive loading: the largest speed over loading_speed",
                           [](S& s) -> double& { return s.speed_factor; }),
         schema::number<S>("slow_utilisation", "-", Range::open_closed(0, 1),

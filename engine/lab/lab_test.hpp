@@ -23,6 +23,9 @@ namespace dem::lab {
 enum class Loading : std::int64_t {
   fixed = 0,     // at loading_speed throughout
   adaptive = 1,  // up to speed_factor x loading_speed while no bond is near failure
+  // As adaptive until the stress has dropped past the peak (below post_peak_share of it), then
+  // at loading_speed to the end: the residual stage is rate dependent (docs/speed-accuracy.md).
+  adaptive_to_peak = 2,
 };
 
 struct LabSettings {

@@ -6,9 +6,10 @@
 namespace dem::lab {
 
 LoadingController::LoadingController(const LabSettings& s, std::int64_t failures)
-    : adaptive_(s.loading == Loading::adaptive),
+    : adaptive_(s.loading != Loading::fixed),
+      hold_after_peak_(s.loading == Loading::adaptive_to_peak),
       reference_(s.loading_speed),
-      largest_(s.loading == Loading::adaptive ? s.speed_factor * s.loading_speed : s.loading_speed),
+      largest_(s.loading != Loading::fixed ? s.speed_factor * s.loading_speed : s.loading_speed),
       slow_(s.slow_utilisation),
       fast_(s.fast_utilisation),
       calm_records_(s.calm_records),
@@ -16,12 +17,13 @@ LoadingController::LoadingController(const LabSettings& s, std::int64_t failures
       // Start at the reference: the first point measures the specimen before it speeds up.
       speed_(s.loading_speed) {}
 
-double LoadingController::update(double utilisation, std::int64_t failures) {
+double LoadingController::update(double utilisation, std::int64_t failures, bool post_peak) {
   if (!adaptive_) return speed_;
   since_failure_ = failures > failures_ ? 0 : since_failure_ + 1;
   failures_ = failures;
+  held_ = held_ || (hold_after_peak_ && post_peak);
   double target = reference_;
-  if (since_failure_ >= calm_records_ && utilisation < slow_) {
+  if (!held_ && since_failure_ >= calm_records_ && utilisation < slow_) {
     // 1 at fast_ and below, 0 at slow_: the exponent of the speed ratio.
     const double t = std::clamp((slow_ - utilisation) / (slow_ - fast_), 0.0, 1.0);
     target = reference_ * std::pow(largest_ / reference_, t);

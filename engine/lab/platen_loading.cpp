@@ -80,7 +80,10 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
     const bool failing = static_cast<double>(pt.failures.total()) >= kFailingShare * static_cast<double>(bonds);
     below = failing && pt.strain > marks.peak_x && pt.stress < s.stop_fraction * marks.peak_stress ? below + 1 : 0;
     if (below >= 2 || pt.strain >= s.max_strain) break;
-    if (control.adaptive()) move_platens(control.update(sim.max_bond_utilisation(), pt.failures.total()));
+    if (control.adaptive()) {
+      const bool dropped = marks.cracked && pt.strain > marks.peak_x && pt.stress < kPostPeakShare * marks.peak_stress;
+      move_platens(control.update(sim.max_bond_utilisation(), pt.failures.total(), dropped));
+    }
   }
   out.final_stress = out.curve.empty() ? 0.0 : out.curve.back().stress;
   // Quasi-static check at the peak stress (docs/speed-accuracy.md).

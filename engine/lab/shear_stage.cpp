@@ -37,6 +37,7 @@ std::string encode_shear_stage(const ShearStage& s, const std::string& fingerpri
   out.put(s.control.failures);
   out.put(s.control.since_failure);
   out.put(s.control.speed);
+  out.put(s.control.held);
   out.put_array(s.stretches);
   out.put(s.peak_written);
   out.put(s.next_share);
@@ -70,6 +71,7 @@ ShearStage decode_shear_stage(std::string_view bytes, const std::string& fingerp
     s.control.failures = in.get<std::int64_t>("the loading control");
     s.control.since_failure = in.get<std::int64_t>("the loading control");
     s.control.speed = in.get<double>("the loading control");
+    s.control.held = in.get_bool("the loading control");
     s.stretches = in.get_array<ShearStretch>("the loading stretches");
     s.peak_written = in.get_bool("the snapshots");
     s.next_share = in.get<std::int64_t>("the snapshots");

@@ -92,3 +92,27 @@ TEST_CASE("fast_utilisation must lie below slow_utilisation", "[loading]") {
     CHECK(std::string(e.what()).find("slow_utilisation") != std::string::npos);
   }
 }
+
+TEST_CASE("adaptive_to_peak speeds up like adaptive before the peak and holds the reference after it", "[loading]") {
+  LabSettings s = adaptive();
+  s.loading = Loading::adaptive_to_peak;
+  LoadingController c(s, 0);
+  LoadingController plain(adaptive(), 0);
+  CHECK(c.adaptive());
+  // Before the peak: the same speeds as adaptive on the same signal.
+  for (int k = 0; k < 6; ++k) CHECK(c.update(0.1, 0) == plain.update(0.1, 0));
+  CHECK(c.speed() == Approx(0.4));  // 8 x 0.05 reached
+  // The stress drops past the peak: at once the reference, and it stays there in a calm,
+  // lightly loaded residual stage where adaptive speeds up again.
+  CHECK(c.update(0.1, 0, true) == 0.05);
+  CHECK(plain.update(0.1, 0, true) == Approx(0.4));
+  for (int k = 0; k < 10; ++k) {
+    CHECK(c.update(0.1, 0, false) == 0.05);  // the hold is for good, whatever the later signal
+    plain.update(0.1, 0, false);
+  }
+  CHECK(plain.speed() == Approx(0.4));
+  // The hold survives a checkpoint.
+  LoadingController resumed(s, 0);
+  resumed.restore(c.state());
+  CHECK(resumed.update(0.0, 0) == 0.05);
+}
