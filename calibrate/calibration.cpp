@@ -107,7 +107,7 @@ class Driver {
       const EvaluationRecord at = evaluator_.history()[static_cast<std::size_t>(*best)];
       const SensitivityWhen when = spec_.sensitivity.when;
       if (when == SensitivityWhen::always || (when == SensitivityWhen::unmet && !at.within_tolerance))
-        out.sensitivity = measure_sensitivity(at, out.sensitivity_failed);
+        out.sensitivity = measure_sensitivity(at);
       if (out.sensitivity && !at.within_tolerance) reach_step(at, *out.sensitivity);
     }
 
@@ -285,7 +285,7 @@ class Driver {
   std::optional<EvaluationRecord> check_holdout(const EvaluationRecord& best) {
     if (spec_.holdout_seeds.empty() || (options_.stop && options_.stop->load())) return std::nullopt;
     CalibrationSpec holdout = spec_;
-    holdout.seeds = spec_.holdout_seeds;  // the same form: per test if the holdout gives lists per test
+    holdout.seeds = spec_.holdout_seeds;
     EvaluatorOptions o = evaluator_options();
     o.on_evaluation = nullptr;  // not part of the fit's history, stop rules or progress
     o.campaign_name = (o.campaign_name.empty() ? spec_.name : o.campaign_name) + " holdout";
@@ -296,7 +296,7 @@ class Driver {
   // The sensitivity stage (calibrate/sensitivity.hpp): the best point and one forward difference
   // per parameter, on the training seeds, as one parallel batch in a campaign of its own
   // ("<name> sensitivity"); the best point's runs are found in the database, not run again.
-  std::optional<Sensitivity> measure_sensitivity(const EvaluationRecord& at, std::vector<std::string>& failed) {
+  std::optional<Sensitivity> measure_sensitivity(const EvaluationRecord& at) {
     if (!usable(at) || (options_.stop && options_.stop->load())) return std::nullopt;
     std::vector<SensitivityParameter> parameters = sensitivity_parameters(spec_, at.params);
     CalibrationSpec stage = spec_;
@@ -317,6 +317,7 @@ class Driver {
     if (!usable(records[0])) return std::nullopt;
     std::vector<SensitivityParameter> measured;
     std::vector<Eigen::VectorXd> stepped;
+    std::vector<std::string> failed;
     for (std::size_t j = 0; j < parameters.size(); ++j) {
       if (!usable(records[j + 1])) {
         failed.push_back(parameters[j].name);
@@ -328,6 +329,7 @@ class Driver {
     Eigen::MatrixXd e = elasticities(measured, log_properties(records[0]), stepped);
     Sensitivity s = analyse(spec_, std::move(measured), std::move(e), records[0].rel_error);
     s.evaluation = at.index;
+    s.failed = std::move(failed);
     return s;
   }
 

@@ -55,7 +55,6 @@ struct CalibrationResult {
   // The elasticities at the best point and what they say (calibrate/sensitivity.hpp), measured
   // as spec.sensitivity.when asks (absent: not asked, nothing succeeded, or interrupted first).
   std::optional<Sensitivity> sensitivity;
-  std::vector<std::string> sensitivity_failed;  // parameters whose difference evaluation failed (left out)
   bool training_met = false;          // the best point meets every tolerance on the training seeds
   // Every property's standard error at most half its tolerance, on the training seeds and (if
   // any) the holdout seeds: "met" is then more than the draw of the packings.

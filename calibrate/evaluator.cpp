@@ -69,7 +69,6 @@ struct Evaluator::Shared {
 struct Evaluator::Task {
   int pending = 0;  // index into the batch's pending evaluations
   std::string test;  // a registry lab test: "ucs" or "brazilian"
-  std::size_t seed_index = 0;
   std::uint64_t seed = 0;
   const lab::MicroParams* params = nullptr;
   std::optional<std::int64_t> evaluation_id;
@@ -402,7 +401,6 @@ std::vector<EvaluationRecord> Evaluator::evaluate(const std::vector<std::vector<
         Task t;
         t.pending = pending[e].record.index;
         t.test = test;
-        t.seed_index = s;
         t.seed = spec_.seeds.of(test)[s];
         t.params = &pending[e].record.params;
         t.evaluation_id = pending[e].evaluation_id;

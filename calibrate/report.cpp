@@ -83,7 +83,8 @@ nlohmann::json property_json(const EvaluationRecord& r, int k, std::size_t n, co
           {"within_tolerance", within_tolerance(r.rel_error[static_cast<std::size_t>(k)], t)}};
 }
 
-// "101, 102, 103", or "ucs 101-105, brazilian 101-110" (runs of consecutive seeds shortened).
+// "101, 102, 103", or "ucs 101-105; brazilian 101-110" (runs of three or more consecutive seeds
+// shortened).
 std::string seed_list_text(const TestSeeds& seeds) {
   const auto list = [](const std::vector<std::uint64_t>& v) {
     std::string out;
@@ -115,7 +116,7 @@ nlohmann::json holdout_json(const CalibrationSpec& spec, const CalibrationResult
 
 nlohmann::json sensitivity_or_null(const CalibrationSpec& spec, const CalibrationResult& result) {
   if (!result.sensitivity) return nullptr;
-  return sensitivity_json(spec, *result.sensitivity, result.sensitivity_failed);
+  return sensitivity_json(spec, *result.sensitivity);
 }
 
 }  // namespace
@@ -396,7 +397,7 @@ std::string summary_table(const CalibrationSpec& spec, const CalibrationResult& 
     out << "\nNo holdout seeds: the targets are checked on the training seeds only.\n";
   }
   if (best && result.sensitivity)
-    out << sensitivity_text(spec, *result.sensitivity, result.sensitivity_failed);
+    out << sensitivity_text(spec, *result.sensitivity);
   if (best) {
     out << "\nCalibrated parameters (evaluation #" << best->index + 1 << "):\n";
     for (const auto& f : spec.free)

@@ -70,6 +70,7 @@ struct Reach {
 struct Sensitivity {
   int evaluation = -1;  // the history index of the point it was measured at (the driver's)
   std::vector<SensitivityParameter> parameters;
+  std::vector<std::string> failed;  // parameters whose difference evaluation failed (left out)
   Eigen::MatrixXd elasticity;                 // kPropertyCount x parameters
   std::array<double, kPropertyCount> error{}; // relative errors at the point
   std::vector<Eigen::VectorXd> null_free;     // null directions of the free parameters (in their order)

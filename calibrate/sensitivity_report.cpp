@@ -13,7 +13,7 @@ const std::string& parameter_name(const Sensitivity& s, int column) {
   return s.parameters[static_cast<std::size_t>(column)].name;
 }
 
-nlohmann::json reach_json(const CalibrationSpec& spec, const Sensitivity& s, const Reach& r) {
+nlohmann::json reach_json(const Sensitivity& s, const Reach& r) {
   nlohmann::json predicted = nlohmann::json::object(), factors = nlohmann::json::object(),
                  at_bound = nlohmann::json::array();
   for (Property p : kProperties) predicted[name(p)] = r.predicted[static_cast<std::size_t>(p)];
@@ -22,7 +22,6 @@ nlohmann::json reach_json(const CalibrationSpec& spec, const Sensitivity& s, con
   nlohmann::json at_trust = nlohmann::json::array();
   for (int c : r.at_bound) at_bound.push_back(parameter_name(s, c));
   for (int c : r.at_trust) at_trust.push_back(parameter_name(s, c));
-  (void)spec;
   return {{"reachable", r.worst <= 1.0},
           {"worst", r.worst},
           {"limiting", name(kProperties[static_cast<std::size_t>(r.limiting)])},
@@ -72,7 +71,7 @@ static nlohmann::json measured_json(const Sensitivity& s) {
   return {{"evaluation", s.reach_evaluation + 1}, {"rel_error", errors}};
 }
 
-nlohmann::json sensitivity_json(const CalibrationSpec& spec, const Sensitivity& s, const std::vector<std::string>& failed) {
+nlohmann::json sensitivity_json(const CalibrationSpec& spec, const Sensitivity& s) {
   nlohmann::json parameters = nlohmann::json::array();
   for (std::size_t j = 0; j < s.parameters.size(); ++j) {
     nlohmann::json e = nlohmann::json::object();
@@ -92,11 +91,11 @@ nlohmann::json sensitivity_json(const CalibrationSpec& spec, const Sensitivity& 
   }
   nlohmann::json freeing = nlohmann::json::array();
   for (const Reach& r : s.freeing) {
-    nlohmann::json j = reach_json(spec, s, r);
+    nlohmann::json j = reach_json(s, r);
     j["parameter"] = parameter_name(s, r.columns.back());
     freeing.push_back(j);
   }
-  nlohmann::json reach = reach_json(spec, s, s.free_reach);
+  nlohmann::json reach = reach_json(s, s.free_reach);
   reach["measured"] = measured_json(s);
   return {{"evaluation", s.evaluation + 1},
           {"step", spec.sensitivity.step},
@@ -106,10 +105,10 @@ nlohmann::json sensitivity_json(const CalibrationSpec& spec, const Sensitivity& 
           {"null_directions", null},
           {"reach", reach},
           {"freeing", freeing},
-          {"failed", failed}};
+          {"failed", s.failed}};
 }
 
-std::string sensitivity_text(const CalibrationSpec& spec, const Sensitivity& s, const std::vector<std::string>& failed) {
+std::string sensitivity_text(const CalibrationSpec& spec, const Sensitivity& s) {
   std::ostringstream out;
   out << "\nSensitivity at evaluation #" << s.evaluation + 1 << ": d log(property) / d log(parameter), one forward step of "
       << format_printf("%g %%", spec.sensitivity.step * 100) << " per parameter on the training seeds\n";
@@ -122,9 +121,9 @@ std::string sensitivity_text(const CalibrationSpec& spec, const Sensitivity& s, 
       out << pad_cell(format_printf("%+.2f", s.elasticity(static_cast<int>(p), static_cast<Eigen::Index>(j))), 9);
     out << "\n";
   }
-  if (!failed.empty()) {
+  if (!s.failed.empty()) {
     out << "  left out (their difference evaluation failed):";
-    for (const auto& f : failed) out << " " << f;
+    for (const auto& f : s.failed) out << " " << f;
     out << "\n";
   }
   if (s.null_free.empty()) {

@@ -19,9 +19,9 @@ namespace dem::calibrate {
 // A reach: {"reachable", "worst" (max |error| / tolerance), "limiting", "predicted": {property:
 // relative error}, "factors": {parameter: value factor}, "at_bound": [names at their bound or
 // range], "at_trust": [names at the edge of the trusted region]}.
-nlohmann::json sensitivity_json(const CalibrationSpec& spec, const Sensitivity& s, const std::vector<std::string>& failed);
+nlohmann::json sensitivity_json(const CalibrationSpec& spec, const Sensitivity& s);
 
 // The report's section, from "Sensitivity at ..." to the freeing lines.
-std::string sensitivity_text(const CalibrationSpec& spec, const Sensitivity& s, const std::vector<std::string>& failed);
+std::string sensitivity_text(const CalibrationSpec& spec, const Sensitivity& s);
 
 }  // namespace dem::calibrate

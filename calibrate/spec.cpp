@@ -281,7 +281,7 @@ TestSeeds parse_test_seeds(const json& j, const std::string& field) {
   ObjectReader r(j, field, calibration_tests());
   TestSeeds out;
   for (const auto& test : calibration_tests()) {
-    if (!r.has(test)) fail(r.path(test), "missing: an object of seeds names every test (" + std::string("ucs, brazilian") + ")");
+    if (!r.has(test)) fail(r.path(test), "missing: an object of seeds names every test (" + join_names(calibration_tests()) + ")");
     const json& list = r.at(test);
     out.by_test[test] = holdout && list.is_array() && list.empty() ? std::vector<std::uint64_t>{}
                                                                     : parse_seeds(list, r.path(test));
@@ -366,6 +366,10 @@ std::vector<ScalingGroup> default_groups(const std::vector<FreeParameter>& free)
   return out;
 }
 
+bool is_free(const std::vector<FreeParameter>& free, const std::string& name) {
+  return std::any_of(free.begin(), free.end(), [&](const FreeParameter& f) { return f.name == name; });
+}
+
 void parse_scaling(const json& j, const std::vector<FreeParameter>& free, ScalingStart& s) {
   ObjectReader r(j, "scaling_start", {"rounds", "groups"});
   const auto rounds = r.integer("rounds", s.rounds);
@@ -386,8 +390,7 @@ void parse_scaling(const json& j, const std::vector<FreeParameter>& free, Scalin
       const std::string item = path + "[" + std::to_string(i) + "]";
       if (!list[i].is_string()) fail(item, "expected a parameter name (got " + show(list[i]) + ")");
       const std::string n = list[i].get<std::string>();
-      const bool is_free = std::any_of(free.begin(), free.end(), [&](const FreeParameter& f) { return f.name == n; });
-      if (!is_free) {
+      if (!is_free(free, n)) {
         std::string names;
         for (const auto& f : free) names += (names.empty() ? "" : ", ") + f.name;
         fail(item, "'" + n + "' is not a free parameter (free: " + names + ")");
@@ -406,6 +409,7 @@ void parse_scaling(const json& j, const std::vector<FreeParameter>& free, Scalin
     if (!group.parameters.empty()) s.groups.push_back(group);
   }
 }
+
 
 void parse_sensitivity(const json& j, CalibrationSpec& s) {
   SensitivitySpec& out = s.sensitivity;
@@ -432,8 +436,7 @@ void parse_sensitivity(const json& j, CalibrationSpec& s) {
     if (std::find(names.begin(), names.end(), n) == names.end() ||
         lab::micro_schema().field(n, item).kind == schema::Kind::choice)
       fail(item, "'" + n + "' is not a number micro-parameter");
-    if (std::any_of(s.free.begin(), s.free.end(), [&](const FreeParameter& f) { return f.name == n; }))
-      fail(item, "'" + n + "' is free already: list the parameters that are not");
+    if (is_free(s.free, n)) fail(item, "'" + n + "' is free already: list the parameters that are not");
     if (std::find(out.parameters.begin(), out.parameters.end(), n) != out.parameters.end())
       fail(item, "'" + n + "' is listed twice");
     out.parameters.push_back(n);
@@ -479,9 +482,8 @@ CalibrationSpec parse_spec(const json& j) {
                                                         test + " (\"seeds\"): a holdout seed must be unseen");
   }
   if (r.has("lab")) parse_lab(r.at("lab"), s);
-  for (const std::string test : {"ucs", "brazilian"})
-    lab::lab_test(test, "spec").check(s.base, test_spec(s, test), test == "ucs" ? s.lab_ucs : s.lab_brazilian,
-                                      "samples." + test);
+  for (const std::string& test : calibration_tests())
+    lab::lab_test(test, "spec").check(s.base, test_spec(s, test), lab_settings(s, test), "samples." + test);
   check_sample_sizes(s);
   if (r.has("algorithm")) parse_algorithm(r.at("algorithm"), s.algorithm);
   s.scaling.groups = default_groups(s.free);
@@ -594,8 +596,7 @@ std::vector<std::string> default_sensitivity_candidates(const CalibrationSpec& s
   if (s.base.bonding.contacts == lab::BondContacts::coordination) names.push_back("bond_coordination");
   std::vector<std::string> out;
   for (const auto& n : names)
-    if (std::none_of(s.free.begin(), s.free.end(), [&](const FreeParameter& f) { return f.name == n; }) &&
-        lab::get_param(s.base, n) > 0)  // a log-parameter elasticity needs a positive value
+    if (!is_free(s.free, n) && lab::get_param(s.base, n) > 0)  // a log-parameter elasticity needs a positive value
       out.push_back(n);
   return out;
 }
