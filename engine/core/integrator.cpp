@@ -33,7 +33,7 @@ double by_mode(const PassInputs& c, PassMode m, const Kinematics& s, std::size_t
 
 double integrate_range(const PassInputs& c, PassMode mode, bool pair_moments, const Kinematics& state,
                        std::size_t begin, std::size_t end) {
-  const bool ext = c.external->any;
+  const bool ext = c.any_external;
   if (pair_moments)
     return ext ? by_mode<true, true>(c, mode, state, begin, end) : by_mode<true, false>(c, mode, state, begin, end);
   return ext ? by_mode<false, true>(c, mode, state, begin, end) : by_mode<false, false>(c, mode, state, begin, end);

@@ -61,8 +61,14 @@ struct Kinematics {
 struct PassInputs {
   const PairTopology* pairs;
   const PairForces* forces;
-  ExternalForces* external;
-  const KickFactors* kicks;
+  // Raw arrays, not the vectors: a store of the pass could alias a vector's data pointer, so
+  // GCC reloaded it every iteration and left the particle loop of the fused step scalar.
+  double* external_fx;      // ExternalForces, reset by the pass
+  double* external_fy;
+  double* external_torque;
+  bool any_external;
+  const double* kick_velocity;  // KickFactors
+  const double* kick_spin;
   const double* radius;
   const double* x_ref;      // positions at the last neighbour rebuild
   const double* y_ref;
@@ -123,15 +129,14 @@ inline void sum_pair_forces(const PassInputs& c, std::size_t q, double& fx, doub
 template <bool kGather, bool kFinal, bool kInitial, bool kExternal>
 inline double advance_particle(const PassInputs& c, std::size_t q, const Kinematics& s, double fx, double fy,
                                double tq) {
-  const double dtfm = c.kicks->velocity[q], dtirotate = c.kicks->spin[q];
+  const double dtfm = c.kick_velocity[q], dtirotate = c.kick_spin[q];
   double vx = s.vx[q], vy = s.vy[q], w = s.omega[q];
   if constexpr (kGather) {
     if constexpr (kExternal) {
-      ExternalForces& e = *c.external;
-      fx += e.fx[q];
-      fy += e.fy[q];
-      tq += e.torque[q];
-      e.fx[q] = e.fy[q] = e.torque[q] = 0.0;
+      fx += c.external_fx[q];
+      fy += c.external_fy[q];
+      tq += c.external_torque[q];
+      c.external_fx[q] = c.external_fy[q] = c.external_torque[q] = 0.0;
     }
     if (c.local_damping > 0.0) {
       const double a = c.local_damping;

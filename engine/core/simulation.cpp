@@ -370,7 +370,17 @@ bool Simulation::pair_moments() const {
 
 PassInputs Simulation::pass_inputs() {
   Particles& p = particles_;
-  return PassInputs{&pairs_, &pair_forces_, &external_, &kicks_, p.radius.data(), x_ref_.data(), y_ref_.data(),
+  return PassInputs{&pairs_,
+                    &pair_forces_,
+                    external_.fx.data(),
+                    external_.fy.data(),
+                    external_.torque.data(),
+                    external_.any,
+                    kicks_.velocity.data(),
+                    kicks_.spin.data(),
+                    p.radius.data(),
+                    x_ref_.data(),
+                    y_ref_.data(),
                     p.fx.data(), p.fy.data(), p.torque.data(), damping_work_.data(), settings_.dt,
                     settings_.local_damping};
 }

@@ -16,3 +16,9 @@ dem_add_test_suite(engine_bonded_pair_tests LABEL verification
 dem_add_test_suite(engine_checkpoint_tests LABEL unit
   SOURCES checkpoint_test.cpp
   LIBS dem_engine)
+# The hot loops are vectorised in the built library (an optimised GCC build only: objdump).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  set(name "verification: the pair loops of both contact laws and the fused step are vectorised")
+  add_test(NAME ${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_vectorised.sh $<TARGET_FILE:dem_engine>)
+  set_tests_properties(${name} PROPERTIES LABELS verification)
+endif()

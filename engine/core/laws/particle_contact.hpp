@@ -36,9 +36,14 @@ void validate(const ParticleContactParams& p, std::string_view where = "particle
 inline double common_radius(double r1, double r2) { return 2.0 * r1 * r2 / (r1 + r2); }
 
 // The radius r of B_p = beta_p r for a pair of radii r1, r2 under the chosen reading.
+// All three are computed and one selected: a branch on the rule (a chain of ternaries on it, or
+// std::min) made GCC 12 leave the rock pair loop that inlines this scalar.
 inline double rolling_radius(RollingRadius rule, double r1, double r2) {
   const double common = 2.0 * r1 * r2 / (r1 + r2);
-  return rule == RollingRadius::common ? common : rule == RollingRadius::mean ? 0.5 * (r1 + r2) : std::min(r1, r2);
+  const double mean = 0.5 * (r1 + r2);
+  const double smaller = r1 < r2 ? r1 : r2;
+  const bool is_mean = rule == RollingRadius::mean, is_smaller = rule == RollingRadius::smaller;
+  return is_mean ? mean : is_smaller ? smaller : common;
 }
 
 // Rotational stiffness of a contact at a particle of radius r: the shear spring at lever r plus

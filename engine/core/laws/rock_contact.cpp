@@ -58,7 +58,10 @@ struct PairMotion {
   double dvn;        // normal relative velocity (v_i - v_j) . n
 };
 
-inline PairMotion pair_motion(double xa, double ya, double xb, double yb, double ra, double rb, double vxa,
+// Both helpers are forced inline: where GCC 12 left one out of line (the loops without rolling),
+// the structs they pass by reference lived in memory and the vectorised loop below fell back
+// to scalar code.
+[[gnu::always_inline]] inline PairMotion pair_motion(double xa, double ya, double xb, double yb, double ra, double rb, double vxa,
                               double vya, double vxb, double vyb, double wa, double wb, double dt,
                               RollingRadius rolling) {
   PairMotion m;
@@ -84,7 +87,7 @@ struct ParticlePart {
 };
 
 template <bool kRolling>
-inline ParticlePart particle_part(const PairMotion& g, double fs_old, double m_old, const ParticleContactParams& p,
+[[gnu::always_inline]] inline ParticlePart particle_part(const PairMotion& g, double fs_old, double m_old, const ParticleContactParams& p,
                                   double inv_ks) {
   ParticlePart out{};
   const bool touch = g.overlap > 0.0;
