@@ -125,8 +125,9 @@ inline void sum_pair_forces(const PassInputs& c, std::size_t q, double& fx, doub
 // The pass for one particle after its pair forces: with kGather, (fx, fy, tq) are their sums
 // and walls, loads and damping are added; without, the stored total force is used. Returns the
 // squared displacement since the last rebuild (0 unless kInitial). Branch-free, so that a loop
-// over particles vectorises.
-template <bool kGather, bool kFinal, bool kInitial, bool kExternal>
+// over particles vectorises. kDamping = false drops the damping at compile time: a vectorised
+// loop if-converts the run-time test and pays for the damping of an undamped scene.
+template <bool kGather, bool kFinal, bool kInitial, bool kExternal, bool kDamping = true>
 inline double advance_particle(const PassInputs& c, std::size_t q, const Kinematics& s, double fx, double fy,
                                double tq) {
   const double dtfm = c.kick_velocity[q], dtirotate = c.kick_spin[q];
@@ -138,7 +139,7 @@ inline double advance_particle(const PassInputs& c, std::size_t q, const Kinemat
       tq += c.external_torque[q];
       c.external_fx[q] = c.external_fy[q] = c.external_torque[q] = 0.0;
     }
-    if (c.local_damping > 0.0) {
+    if (kDamping && c.local_damping > 0.0) {
       const double a = c.local_damping;
       const double dfx = local_damping_force(a, fx, vx);
       const double dfy = local_damping_force(a, fy, vy);

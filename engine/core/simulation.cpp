@@ -463,10 +463,23 @@ double fused_blocks(const Law& law, History& history, const PairStepInput& in, P
       // The gathers first, then the rest of the pass as one vectorised loop (the same
       // operations as integrate_particle, so the same bits).
       for (std::size_t q = q0; q < q1; ++q) sum_pair_forces<kMoments>(c, q, sum_x[q - q0], sum_y[q - q0], sum_t[q - q0]);
+      const auto advance_block = [&]<bool kDamping>() {
+        // Local copies: the arrays' pointers are then loop-invariant; read through the
+        // references (which a store might alias) they made GCC gather and scatter.
+        const PassInputs in_block = c;
+        const Kinematics s_block = state;
+        const double* __restrict fx = sum_x.data();
+        const double* __restrict fy = sum_y.data();
+        const double* __restrict tq = sum_t.data();
 #pragma omp simd reduction(max : moved)
-      for (std::size_t q = q0; q < q1; ++q)
-        moved = std::max(moved, advance_particle<true, true, true, kExternal>(c, q, state, sum_x[q - q0], sum_y[q - q0],
-                                                                                sum_t[q - q0]));
+        for (std::size_t q = q0; q < q1; ++q)
+          moved = std::max(moved, advance_particle<true, true, true, kExternal, kDamping>(
+                                      in_block, q, s_block, fx[q - q0], fy[q - q0], tq[q - q0]));
+      };
+      if (c.local_damping > 0.0)
+        advance_block.template operator()<true>();
+      else
+        advance_block.template operator()<false>();
     }
     if (b0 == b1) done[t].flag.store(true, std::memory_order_release);
     double waited = 0.0;
