@@ -411,6 +411,23 @@ struct alignas(64) PairLoopsDone {
   }
 };
 
+// Particles [q0, q1) after their gathers (pair force sums fx, fy, tq from q0 on): the rest of
+// the fused pass as one vectorised loop, the same operations as integrate_particle, so the same
+// bits. The pass and the kinematics come by value: their pointers are then loop-invariant (read
+// through references, which a store might alias, they made GCC gather and scatter). Out of line
+// so that tests/engine/check_vectorised.sh sees each instantiation.
+template <bool kExternal, bool kDamping>
+[[gnu::noinline]] double advance_block(const PassInputs c, const Kinematics s, const double* __restrict fx,
+                                       const double* __restrict fy, const double* __restrict tq, std::size_t q0,
+                                       std::size_t q1) {
+  double moved = 0.0;
+#pragma omp simd reduction(max : moved)
+  for (std::size_t q = q0; q < q1; ++q)
+    moved = std::max(moved, advance_particle<true, true, true, kExternal, kDamping>(c, q, s, fx[q - q0], fy[q - q0],
+                                                                                      tq[q - q0]));
+  return moved;
+}
+
 // The fused step over fixed particle blocks: each thread takes a contiguous run of blocks and,
 // block by block, computes the pairs whose first particle is in the block, then integrates the
 // block's particles while their data are still in cache. A particle's pairs as j come from
@@ -460,26 +477,13 @@ double fused_blocks(const Law& law, History& history, const PairStepInput& in, P
         }
         continue;
       }
-      // The gathers first, then the rest of the pass as one vectorised loop (the same
-      // operations as integrate_particle, so the same bits).
+      // The gathers first, then the rest of the pass as one vectorised loop.
       for (std::size_t q = q0; q < q1; ++q) sum_pair_forces<kMoments>(c, q, sum_x[q - q0], sum_y[q - q0], sum_t[q - q0]);
-      const auto advance_block = [&]<bool kDamping>() {
-        // Local copies: the arrays' pointers are then loop-invariant; read through the
-        // references (which a store might alias) they made GCC gather and scatter.
-        const PassInputs in_block = c;
-        const Kinematics s_block = state;
-        const double* __restrict fx = sum_x.data();
-        const double* __restrict fy = sum_y.data();
-        const double* __restrict tq = sum_t.data();
-#pragma omp simd reduction(max : moved)
-        for (std::size_t q = q0; q < q1; ++q)
-          moved = std::max(moved, advance_particle<true, true, true, kExternal, kDamping>(
-                                      in_block, q, s_block, fx[q - q0], fy[q - q0], tq[q - q0]));
-      };
-      if (c.local_damping > 0.0)
-        advance_block.template operator()<true>();
-      else
-        advance_block.template operator()<false>();
+      const double block_moved =
+          c.local_damping > 0.0
+              ? advance_block<kExternal, true>(c, state, sum_x.data(), sum_y.data(), sum_t.data(), q0, q1)
+              : advance_block<kExternal, false>(c, state, sum_x.data(), sum_y.data(), sum_t.data(), q0, q1);
+      moved = std::max(moved, block_moved);
     }
     if (b0 == b1) done[t].flag.store(true, std::memory_order_release);
     double waited = 0.0;

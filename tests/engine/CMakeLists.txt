@@ -18,7 +18,7 @@ dem_add_test_suite(engine_checkpoint_tests LABEL unit
   LIBS dem_engine)
 # The hot loops are vectorised in the built library (an optimised GCC build only: objdump).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_BUILD_TYPE STREQUAL "Release")
-  set(name "verification: the pair loops of both contact laws and the fused step are vectorised")
+  set(name "verification: the pair loops of both contact laws and the advance of the fused step are vectorised")
   add_test(NAME ${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_vectorised.sh $<TARGET_FILE:dem_engine>)
   set_tests_properties(${name} PROPERTIES LABELS verification)
 endif()

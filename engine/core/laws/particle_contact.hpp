@@ -39,7 +39,7 @@ inline double common_radius(double r1, double r2) { return 2.0 * r1 * r2 / (r1 +
 // All three are computed and one selected: a branch on the rule (a chain of ternaries on it, or
 // std::min) made GCC 12 leave the rock pair loop that inlines this scalar.
 inline double rolling_radius(RollingRadius rule, double r1, double r2) {
-  const double common = 2.0 * r1 * r2 / (r1 + r2);
+  const double common = common_radius(r1, r2);
   const double mean = 0.5 * (r1 + r2);
   const double smaller = r1 < r2 ? r1 : r2;
   const bool is_mean = rule == RollingRadius::mean, is_smaller = rule == RollingRadius::smaller;
