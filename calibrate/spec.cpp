@@ -330,6 +330,7 @@ void mark_given(const ObjectReader& r, lab::GivenLabFields& given) {
   given.dt_factor = given.dt_factor || r.has("dt_factor");
   given.local_damping = given.local_damping || r.has("local_damping");
   given.loading_speed = given.loading_speed || r.has("loading_speed");
+  given.loading = given.loading || r.has("loading");
 }
 
 void parse_lab(const json& j, CalibrationSpec& s) {

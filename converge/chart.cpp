@@ -30,6 +30,18 @@ std::string series_label(const KnobSummary& s, bool several) {
   return l;
 }
 
+// The loading controls of a summary's settings, fixed first (the order of KnobSummary::settings).
+std::vector<std::string> loadings_of(const KnobSummary& s) {
+  std::vector<std::string> out;
+  for (const Setting& st : s.settings)
+    if (!st.extrapolated && std::find(out.begin(), out.end(), st.loading) == out.end()) out.push_back(st.loading);
+  return out;
+}
+
+std::string loading_label(const std::string& loading) {
+  return loading == fixed_loading() ? std::string() : " [" + loading + " loading]";
+}
+
 bool several_campaigns(const std::vector<KnobSummary>& summaries, Knob k) {
   return std::count_if(summaries.begin(), summaries.end(), [k](const KnobSummary& s) { return s.knob == k; }) > 1;
 }
@@ -43,27 +55,33 @@ plot::Chart error_vs_cost_chart(const std::vector<KnobSummary>& summaries, doubl
   c.y = {"relative error vs reference (%)", true, {}, {}};
   std::vector<CostError> points;
   double y_lo = tolerance * 100, y_hi = tolerance * 100, x_lo = INFINITY, x_hi = 0;
+  int colour = 0;
+  std::vector<int> reference_colour;
   for (std::size_t k = 0; k < summaries.size(); ++k) {
     const KnobSummary& s = summaries[k];
-    plot::Series ser;
-    ser.label = series_label(s, several_campaigns(summaries, s.knob));
-    ser.style = plot::Style::line_points;
-    ser.color = plot::palette(static_cast<int>(k));
-    for (const Setting& st : s.settings) {
-      const double t = st.run_time();
-      x_lo = std::min(x_lo, t);
-      x_hi = std::max(x_hi, t);
-      if (st.reference) continue;
-      // An error of exactly 0 (a setting that equals the reference) cannot be drawn on a log axis.
-      const double e = std::max(st.error * 100, 1e-4);
-      ser.x.push_back(t);
-      ser.y.push_back(e);
-      ser.y_error.push_back(st.error_scatter * 100);
-      points.push_back({t, e});
-      y_lo = std::min(y_lo, e);
-      y_hi = std::max(y_hi, e + st.error_scatter * 100);
+    reference_colour.push_back(colour);
+    for (const std::string& loading : loadings_of(s)) {
+      plot::Series ser;
+      ser.label = series_label(s, several_campaigns(summaries, s.knob)) + loading_label(loading);
+      ser.style = plot::Style::line_points;
+      ser.color = plot::palette(colour++);
+      for (const Setting& st : s.settings) {
+        if (st.extrapolated || st.loading != loading) continue;
+        const double t = st.run_time();
+        x_lo = std::min(x_lo, t);
+        x_hi = std::max(x_hi, t);
+        if (st.reference) continue;
+        // An error of exactly 0 (a setting that equals the reference) cannot be drawn on a log axis.
+        const double e = std::max(st.error * 100, 1e-4);
+        ser.x.push_back(t);
+        ser.y.push_back(e);
+        ser.y_error.push_back(st.error_scatter * 100);
+        points.push_back({t, e});
+        y_lo = std::min(y_lo, e);
+        y_hi = std::max(y_hi, e + st.error_scatter * 100);
+      }
+      c.series.push_back(std::move(ser));
     }
-    c.series.push_back(std::move(ser));
   }
   // Fixed y bounds (decades) so the reference lines can span the plot.
   const double lo = std::pow(10.0, std::floor(std::log10(y_lo * 0.8))), hi = std::pow(10.0, std::ceil(std::log10(y_hi * 1.1)));
@@ -75,13 +93,17 @@ plot::Chart error_vs_cost_chart(const std::vector<KnobSummary>& summaries, doubl
   }
   for (std::size_t k = 0; k < summaries.size(); ++k) {
     plot::Series ref;
-    ref.color = plot::palette(static_cast<int>(k));
+    ref.color = plot::palette(reference_colour[k]);
     ref.dashed = true;
     ref.width = 1.0;
-    const double w = summaries[k].reference().run_time();
+    // The zero-rate limit has no cost of its own: the line marks the slowest fixed rate then.
+    const double w = summaries[k].cost_reference().run_time();
     ref.x = {w, w};
     ref.y = {lo, hi};
-    if (k == 0) ref.label = "reference (error 0): dashed vertical";
+    if (k == 0)
+      ref.label = summaries[k].reference().extrapolated
+                      ? "slowest fixed rate (dashed); errors vs the zero-rate limit"
+                      : "reference (error 0): dashed vertical";
     c.series.push_back(std::move(ref));
   }
   if (!points.empty()) {
@@ -121,7 +143,7 @@ plot::Chart error_vs_inertial_chart(const std::vector<KnobSummary>& summaries, d
     ser.style = plot::Style::line_points;
     ser.color = plot::palette(static_cast<int>(k));
     for (const Setting& st : s.settings) {
-      if (st.reference || !st.mean.count("inertial_number")) continue;
+      if (st.reference || st.loading != fixed_loading() || !st.mean.count("inertial_number")) continue;
       const double I = st.mean.at("inertial_number"), e = std::max(100 * st.error, 1e-4);
       ser.x.push_back(I);
       ser.y.push_back(e);
@@ -162,22 +184,28 @@ std::vector<plot::Chart> outcome_panels(const std::vector<KnobSummary>& summarie
     c.title = s.test + ": " + series_label(s, several_campaigns(summaries, s.knob));
     c.x = {to_string(s.knob) + (s.knob == Knob::loading_speed ? " (m/s)" : ""),
            s.knob == Knob::loading_speed || s.knob == Knob::resolution, {}, {}};
-    c.y = {"outcome / reference value", false, {}, {}};
+    c.y = {s.reference().extrapolated ? "outcome / zero-rate limit" : "outcome / reference value", false, {}, {}};
     const Setting& ref = s.reference();
-    for (std::size_t o = 0; o < s.outcomes.size(); ++o) {
-      const std::string& name = s.outcomes[o];
-      plot::Series ser;
-      ser.label = name;
-      ser.style = plot::Style::line_points;
-      ser.color = plot::palette(static_cast<int>(o));
-      const double r = ref.mean.at(name);
-      for (const Setting& st : s.settings) {
-        ser.x.push_back(st.value);
-        ser.y.push_back(st.mean.at(name) / r);
-        ser.y_error.push_back(st.scatter.at(name) / std::fabs(r));
+    const bool log_x = s.knob == Knob::loading_speed || s.knob == Knob::resolution;
+    const std::vector<std::string> loadings = loadings_of(s);
+    for (std::size_t l = 0; l < loadings.size(); ++l)
+      for (std::size_t o = 0; o < s.outcomes.size(); ++o) {
+        const std::string& name = s.outcomes[o];
+        plot::Series ser;
+        ser.label = name + loading_label(loadings[l]);
+        ser.style = plot::Style::line_points;
+        ser.color = plot::palette(static_cast<int>(o));
+        ser.dashed = l > 0;
+        const double r = ref.mean.at(name);
+        for (const Setting& st : s.settings) {
+          // The zero-rate limit sits at speed 0, off a log axis; it is the 1 of the y axis.
+          if (st.loading != loadings[l] || (st.extrapolated && log_x)) continue;
+          ser.x.push_back(st.value);
+          ser.y.push_back(st.mean.at(name) / r);
+          ser.y_error.push_back(st.scatter.at(name) / std::fabs(r));
+        }
+        c.series.push_back(std::move(ser));
       }
-      c.series.push_back(std::move(ser));
-    }
     charts.push_back(std::move(c));
   }
   return charts;

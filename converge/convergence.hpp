@@ -17,6 +17,17 @@
 
 namespace dem::converge {
 
+// The reference value of the loading_speed knob that means the zero-rate limit: per seed, each
+// outcome of interest extrapolated to speed 0 along the least-squares line through the (up to
+// three) slowest fixed-rate settings (Richardson extrapolation of a first-order rate error).
+inline constexpr double kZeroRate = 0.0;
+inline constexpr int kZeroRatePoints = 3;
+
+// The loading control a run used, as lab.loading names it (fixed, elastic_fast, ...). A
+// loading_speed study may run several: each is a series of its own, measured against the same
+// reference. fixed_loading(): the name of Loading::fixed, the control of the reference.
+const std::string& fixed_loading();
+
 // Tests are named as in the lab registry (engine/lab/lab_registry.hpp): ucs, brazilian, direct_shear.
 // Knobs as in their one table (engine/lab/convergence_knob.hpp).
 using lab::Knob;
@@ -35,15 +46,20 @@ struct RunRecord {
   std::int64_t campaign_id = 0;
   Knob knob = Knob::loading_speed;
   double value = 0;  // the knob's value
+  std::string loading = fixed_loading();
   std::uint64_t seed = 0;
   std::map<std::string, double> outcomes;  // every stored number: E, ucs, ..., d_mean, inertial_number
   double wall_s = 0;
   double particle_steps = 0;  // particles * steps
 };
 
-// One knob value, over its seeds.
+// One knob value of one loading control, over its seeds.
 struct Setting {
   double value = 0;
+  std::string loading = fixed_loading();
+  // The zero-rate limit (value kZeroRate): no runs of its own, every mean and per-seed value
+  // extrapolated from the fixed-rate settings; no cost.
+  bool extrapolated = false;
   int seeds = 0;
   std::map<std::string, double> mean, scatter;  // every outcome; scatter: sample sd over seeds (0 for one)
   std::map<std::string, double> rel_error;      // outcomes of interest: |mean - mean_ref| / |mean_ref|
@@ -72,18 +88,24 @@ struct KnobSummary {
   std::int64_t campaign_id = 0;
   double reference_value = 0;
   std::vector<std::string> outcomes;  // of interest
-  std::vector<Setting> settings;      // by knob value, ascending
+  std::vector<Setting> settings;      // fixed loading first, then each other control; by knob value, ascending
   const Setting& reference() const;
+  // The setting the cost ratios are taken against: the reference, or for the zero-rate limit
+  // the slowest fixed-rate setting (the slowest one run).
+  const Setting& cost_reference() const;
 };
 
-// The highest-fidelity value among the runs: slowest loading rate, smallest time-step factor,
-// finest resolution (smallest d_mean outcome), lowest damping (the least artificial force;
-// damping has no cost ordering, pass --reference to compare against another value).
+// The highest-fidelity value among the runs: the zero-rate limit (kZeroRate) when there are
+// fixed-rate runs at two speeds or more, else the slowest fixed loading rate; smallest time-step
+// factor, finest resolution (smallest d_mean outcome), lowest damping (the least artificial force;
+// damping has no cost ordering, pass --reference to compare against another value). A given
+// reference other than kZeroRate is a fixed-rate setting.
 double default_reference(Knob knob, const std::vector<RunRecord>& runs);
 
 // Groups the runs (all of one knob) by value, averages over seeds and measures each setting's
 // error against the reference value (given, else default_reference). Throws InputError when the
-// reference has no runs or a run lacks an outcome of interest.
+// reference has no runs (the zero-rate limit: fewer than two fixed speeds) or a run lacks an
+// outcome of interest.
 KnobSummary summarize(const std::string& test, Knob knob, const std::vector<RunRecord>& runs,
                       std::optional<double> reference = {});
 
@@ -95,12 +117,15 @@ struct CostError {
 std::vector<std::size_t> pareto_front(const std::vector<CostError>& points);
 
 // The cheapest setting of one knob inside the tolerance. A value qualifies when it and every
-// value between it and the reference have error <= tolerance (so a lucky fast setting beyond a
-// failing slower one is not taken); among those the one with the fewest particle-steps wins
-// (for the loading rate: the fastest). The reference always qualifies.
+// value of its loading control between it and the reference have error <= tolerance (so a lucky
+// fast setting beyond a failing slower one is not taken); among those the one with the fewest
+// particle-steps wins, whatever its control (for the loading rate: the fastest). A reference
+// that was run always qualifies; when the zero-rate limit is the reference and nothing is
+// within the tolerance, the slowest fixed rate is taken and marked not resolved.
 struct Choice {
   Knob knob = Knob::loading_speed;
   double value = 0, reference_value = 0;
+  std::string loading = fixed_loading();  // the loading control of the chosen setting
   double error = 0, error_scatter = 0;  // of the chosen setting
   // The standard error of `error` (error_scatter / sqrt(seeds), 0 with fewer than two seeds),
   // and whether the data show the choice inside the tolerance: error + 2 standard errors <=
@@ -110,8 +135,10 @@ struct Choice {
   int seeds = 0;
   bool resolved = true;
   std::string worst;
-  double cost_ratio = 1;  // reference particle-steps / chosen particle-steps
-  double time_ratio = 1;  // reference run time / chosen run time (Setting::run_time: CPU s, else wall)
+  // cost_reference() particle-steps / chosen particle-steps, and the same for the run time
+  // (Setting::run_time: CPU s, else wall).
+  double cost_ratio = 1;
+  double time_ratio = 1;
   std::map<std::string, double> mean;  // the chosen setting's outcome means
   std::string why;
 };
@@ -126,7 +153,8 @@ Choice choose(const KnobSummary& s, double tolerance, double max_value = std::nu
 inline constexpr double kMaxChosenDtFactor = 0.5;
 
 // The chosen settings of a test, as results/convergence/chosen-<test>.json:
-// {"test", "tolerance", "loading_speed" (m/s), "dt_factor", "local_damping", "d_mean" (m),
+// {"test", "tolerance", "loading_speed" (m/s), "loading" (the control chosen with it),
+//  "dt_factor", "local_damping", "d_mean" (m),
 //  "particles_across" (smaller side / d_mean), "smaller_side" (m, of the study's specimen),
 //  "strain_rate" (1/s) and "inertial_number" of the chosen loading speed (0 without rate data),
 //  "why" (text), "knobs": {knob: {value, reference, error, error_scatter, worst_outcome,
@@ -138,6 +166,7 @@ struct ChosenSettings {
   std::string test = "ucs";
   double tolerance = 0.02;
   double loading_speed = 0, dt_factor = 0, local_damping = 0, d_mean = 0, particles_across = 0;
+  std::string loading = fixed_loading();
   double smaller_side = 0, strain_rate = 0, inertial_number = 0;
   std::vector<Choice> choices;  // the knobs with data
   std::string why;
@@ -147,6 +176,13 @@ struct ChosenSettings {
 ChosenSettings choose_settings(const std::string& test, const std::vector<KnobSummary>& summaries, double tolerance,
                                double smaller_side, double max_dt_factor = kMaxChosenDtFactor);
 nlohmann::json to_json(const ChosenSettings& c);
+
+// A chosen-settings JSON with the knobs it has no data for taken from an earlier chosen file of
+// the same test (`dem converge choose --keep FILE`): each such knob's entry and its top-level
+// fields (loading_speed: loading_speed, loading, strain_rate, inertial_number; resolution:
+// d_mean, particles_across, smaller_side; the others their own), and a "why" that says where
+// they came from. InputError naming `source` when the file is of another test.
+nlohmann::json keep_unstudied_knobs(nlohmann::json chosen, const nlohmann::json& earlier, const std::string& source);
 
 // Table of a summary for the terminal.
 std::string format_summary(const KnobSummary& s);

@@ -54,7 +54,7 @@ nlohmann::json RunConfig::to_json() const {
   return {{"knob", converge::to_string(knob)}, {"value", value}, {"seed", seed}, {"spec", spec.to_json()}};
 }
 
-RunConfig apply_knob(const BaseSpec& base, Knob knob, double value, std::uint64_t seed) {
+RunConfig apply_knob(const BaseSpec& base, Knob knob, double value, std::uint64_t seed, const std::string& loading) {
   RunConfig c;
   c.spec = base;
   c.knob = knob;
@@ -82,6 +82,7 @@ RunConfig apply_knob(const BaseSpec& base, Knob knob, double value, std::uint64_
     case Knob::loading_speed: lab::lab_settings_schema().set_number(c.spec.settings, "loading_speed", value, "--values"); break;
     case Knob::local_damping: lab::lab_settings_schema().set_number(c.spec.settings, "local_damping", value, "--values"); break;
   }
+  if (!loading.empty()) lab::lab_settings_schema().set_choice(c.spec.settings, "loading", loading, "--loading");
   return c;
 }
 

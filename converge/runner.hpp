@@ -41,8 +41,10 @@ struct RunConfig {
   nlohmann::json to_json() const;
 };
 
-// Validates the value (InputError naming the knob and its range).
-RunConfig apply_knob(const BaseSpec& base, Knob knob, double value, std::uint64_t seed);
+// Validates the value (InputError naming the knob and its range). loading: a lab.loading name
+// for the run (a loading_speed study may compare controls); empty keeps the base's.
+RunConfig apply_knob(const BaseSpec& base, Knob knob, double value, std::uint64_t seed,
+                     const std::string& loading = "");
 
 using Runner = std::function<lab::LabResult(const RunConfig&)>;
 

@@ -35,8 +35,11 @@ SweepReport run_sweep(store::ResultsDb& db, const SweepRequest& request, const R
   const double threshold = request.inertial_threshold > 0 ? request.inertial_threshold : lab::kQuasiStaticInertialNumber;
   // Validate every value before running anything.
   std::vector<RunConfig> configs;
-  for (double v : request.values)
-    for (std::uint64_t seed : request.seeds) configs.push_back(apply_knob(request.base, request.knob, v, seed));
+  const std::vector<std::string> loadings = request.loadings.empty() ? std::vector<std::string>{""} : request.loadings;
+  for (const std::string& loading : loadings)
+    for (double v : request.values)
+      for (std::uint64_t seed : request.seeds)
+        configs.push_back(apply_knob(request.base, request.knob, v, seed, loading));
 
   SweepReport rep;
   const nlohmann::json spec = {{"test", request.base.test},
@@ -56,10 +59,13 @@ SweepReport run_sweep(store::ResultsDb& db, const SweepRequest& request, const R
     rq.seed = static_cast<std::int64_t>(c.seed);
     if (c.spec.spec.contains("alpha")) rq.alpha = c.spec.spec.at("alpha").get<double>();
     if (c.spec.spec.contains("normal_stress")) rq.normal_stress = c.spec.spec.at("normal_stress").get<double>();
-    rq.group_key = to_string(c.knob) + "=" + num(c.value);
+    const std::string loading = lab::lab_settings_schema().text(c.spec.settings, "loading");
+    const std::string control = loading == fixed_loading() ? "" : " " + loading;
+    rq.group_key = to_string(c.knob) + "=" + num(c.value) + control;
     rq.coordinates = {{to_string(c.knob), c.value}, {"seed", static_cast<double>(c.seed)}};
     rq.code = to_json(code_identity());
-    labels.push_back(c.spec.test + " " + to_string(c.knob) + " = " + num(c.value) + " seed " + std::to_string(c.seed));
+    labels.push_back(c.spec.test + " " + to_string(c.knob) + " = " + num(c.value) + control + " seed " +
+                     std::to_string(c.seed));
     job.run = [&, c, label = labels.back()](const store::Claim&) {
       const lab::LabResult out = runner(c);
       store::RunResult res = runs::to_run_result(out, 1, std::filesystem::path(db.path()).parent_path());
@@ -135,6 +141,7 @@ std::vector<RunRecord> load_runs(const store::ResultsDb& db, const std::string& 
       r.campaign_id = row[0].get<std::int64_t>();
       r.knob = k;
       r.value = params.at("value").get<double>();
+      r.loading = params.at("spec").at("settings").value("loading", fixed_loading());
       r.seed = params.at("seed").get<std::uint64_t>();
       r.wall_s = row[5].is_null() ? 0.0 : row[5].get<double>();
       out.push_back(std::move(r));

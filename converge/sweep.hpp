@@ -21,6 +21,9 @@ struct SweepRequest {
   Knob knob = Knob::loading_speed;
   std::vector<double> values;
   std::vector<std::uint64_t> seeds{1, 2};
+  // lab.loading names, each run at every value and seed (a loading_speed study compares the
+  // controls against one reference); empty: the base's loading.
+  std::vector<std::string> loadings;
   double inertial_threshold = 0;  // 0: kQuasiStaticInertialNumber
 };
 

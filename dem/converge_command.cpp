@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/json_file.hpp"
 #include "common/paths.hpp"
 #include "common/stop_signals.hpp"
 #include "converge/chart.hpp"
@@ -42,6 +43,8 @@ struct ConvergeOptions {
   double max_dt_factor = converge::kMaxChosenDtFactor;
   double threshold = lab::kQuasiStaticInertialNumber;
   std::vector<std::string> sets;  // --set NAME=VALUE on the base
+  std::vector<std::string> loadings;  // --loading: lab.loading names, each a series
+  std::string keep;                   // choose --keep: earlier chosen file for knobs without data
   bool json = false, no_chart = false;
   // choose / chart
   std::vector<std::string> references;  // knob=value
@@ -130,8 +133,14 @@ int run_study(const ConvergeOptions& o) {
   req.knob = knob;
   req.values = o.values;
   req.seeds = o.seeds;
+  req.loadings = o.loadings;
+  if (!o.loadings.empty() && knob != converge::Knob::loading_speed)
+    throw InputError("--loading: compares loading controls in a loading_speed study, not in a " + o.knob +
+                     " study (use --set lab.loading=NAME for the base)");
 
-  for (double v : req.values) converge::apply_knob(req.base, knob, v, 1);  // refuse bad values before touching the DB
+  // Refuse bad values and loading names before touching the DB.
+  for (double v : req.values) converge::apply_knob(req.base, knob, v, 1);
+  for (const std::string& l : req.loadings) converge::apply_knob(req.base, knob, req.values.front(), 1, l);
   store::ResultsDb db(o.db);
   // A signal stops the sweep between runs (the one running finishes and is recorded); only
   // here, so that Ctrl-C still ends `dem lab` and `dem run` at once.
@@ -179,7 +188,8 @@ int run_choose(const ConvergeOptions& o) {
   const converge::ChosenSettings chosen =
       converge::choose_settings(scene, summaries, o.tolerance, converge::default_base(scene).scale().smaller_side,
                                 o.max_dt_factor);
-  const nlohmann::json j = converge::to_json(chosen);
+  nlohmann::json j = converge::to_json(chosen);
+  if (!o.keep.empty()) j = converge::keep_unstudied_knobs(j, read_json_file(o.keep, "chosen settings"), o.keep);
   const std::string path = (std::filesystem::path(o.out) / lab::converged_file_name(o.scene)).string();
   write_json_file(path, j);
   if (o.json) {
@@ -187,9 +197,9 @@ int run_choose(const ConvergeOptions& o) {
     return 0;
   }
   for (const auto& s : summaries) std::printf("%s\n", converge::format_summary(s).c_str());
-  std::printf("chosen for %s within %.3g%%: loading_speed %.4g m/s, dt_factor %.3g, local_damping %.3g, d_mean %.4g m "
+  std::printf("chosen for %s within %.3g%%: loading_speed %.4g m/s (%s loading), dt_factor %.3g, local_damping %.3g, d_mean %.4g m "
               "(%.3g across)\n",
-              o.scene.c_str(), 100 * o.tolerance, chosen.loading_speed, chosen.dt_factor, chosen.local_damping,
+              o.scene.c_str(), 100 * o.tolerance, chosen.loading_speed, chosen.loading.c_str(), chosen.dt_factor, chosen.local_damping,
               chosen.d_mean, chosen.particles_across);
   std::printf("why: %s\nwritten: %s\n", chosen.why.c_str(), path.c_str());
   return 0;
@@ -220,10 +230,10 @@ int run_inertial(const ConvergeOptions& o) {
   plot::write_chart_png(converge::error_vs_inertial_chart(rates, o.tolerance, o.threshold,
                                                           "Loading rate: error against the inertial number"),
                         path, 800, 520);
-  std::printf("%-10s %10s %12s %10s\n", "scene", "speed m/s", "I", "error");
+  std::printf("%-10s %10s %-12s %12s %10s\n", "scene", "speed m/s", "loading", "I", "error");
   for (const auto& s : rates)
     for (const auto& st : s.settings)
-      std::printf("%-10s %10.4g %12.3g %9.2f%%%s\n", s.test.c_str(), st.value,
+      std::printf("%-10s %10.4g %-12s %12.3g %9.2f%%%s\n", s.test.c_str(), st.value, st.extrapolated ? "zero-rate" : st.loading.c_str(),
                   st.mean.count("inertial_number") ? st.mean.at("inertial_number") : NAN, 100 * st.error,
                   st.reference ? "  (reference)" : "");
   std::printf("chart: %s\n", path.c_str());
@@ -277,7 +287,13 @@ std::function<int()> add_converge_command(CLI::App& app) {
                  "d_mean in m (< 1)")
       ->delimiter(',');
   cv->add_option("--seeds", o->seeds, "packing seeds")->delimiter(',');
-  cv->add_option("--reference", o->reference, "the knob value to measure errors against (default: highest fidelity)");
+  cv->add_option("--reference", o->reference,
+                 "the knob value to measure errors against (default: highest fidelity; loading_speed 0: the zero-rate "
+                 "limit, the default with two fixed speeds or more)");
+  cv->add_option("--loading", o->loadings,
+                 "loading_speed studies: lab.loading controls to run at every speed, each a series measured against "
+                 "the same fixed-rate reference (" + join_names(lab::lab_settings_schema().field("loading", "--loading").choice_names()) + "; default: the base's)")
+      ->delimiter(',');
   cv->add_option("--set", o->sets,
                  "NAME=VALUE on the base, as in dem lab: a micro-parameter (kn=2e8), lab.X (lab.loading_speed=0.05), "
                  "spec.X or <test>.X (ucs.d_mean=5e-4) (repeatable)");
@@ -296,6 +312,8 @@ std::function<int()> add_converge_command(CLI::App& app) {
                                               "<out>/chosen-<test>.json");
   choose->add_option("test", o->scene, join_names(lab::lab_test_names(), " | "))->required()->check(CLI::IsMember(lab::lab_test_names()));
   choose->add_option("--reference", o->references, "knob=value: reference of a knob (repeatable)");
+  choose->add_option("--keep", o->keep,
+                     "an earlier chosen-<test>.json: the knobs without data in the database keep its choice");
   choose->add_option("--max-dt-factor", o->max_dt_factor, "largest time-step factor to choose (stability cap)")
       ->capture_default_str();
   common(choose);

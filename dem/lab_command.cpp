@@ -134,6 +134,7 @@ Prepared prepare(const LabOptions& o, const std::string& test, const lab::MicroP
   schema::read_json(lab::lab_settings_schema(), t.lab, o.lab, "lab");
   lab::GivenLabFields g;
   g.loading_speed = o.lab.contains("loading_speed");
+  g.loading = o.lab.contains("loading");
   g.dt_factor = o.lab.contains("dt_factor");
   g.local_damping = o.lab.contains("local_damping");
   g.d_mean = given.contains("d_mean");

@@ -170,6 +170,7 @@ Campaign parse_campaign(const nlohmann::json& j, const std::string& source) {
   if (r.has("lab")) apply_section(c.base, r.at("lab"), FieldGroup::lab, ctx + ": lab");
   const auto sets = [&](const char* group, const char* key) { return r.has(group) && r.at(group).contains(key); };
   c.given.loading_speed = sets("lab", "loading_speed");
+  c.given.loading = sets("lab", "loading");
   c.given.dt_factor = sets("lab", "dt_factor");
   c.given.local_damping = sets("lab", "local_damping");
   c.given.d_mean = sets("spec", "d_mean");

@@ -39,6 +39,9 @@ struct ConvergedSettings {
   std::string source;  // the file read
   double tolerance = 0.02;
   std::optional<double> strain_rate;       // 1/s, with its knob "loading_speed"
+  // The loading control chosen with that rate ("loading"; files written before the field
+  // existed chose among fixed rates only, and say nothing).
+  std::optional<Loading> loading;
   std::optional<double> dt_factor;         // knob "dt_factor"
   std::optional<double> local_damping;     // knob "local_damping"
   std::optional<double> particles_across;  // knob "resolution"
@@ -52,9 +55,10 @@ ConvergedSettings converged_settings_from_json(const nlohmann::json& j, const st
 // or malformed).
 std::optional<ConvergedSettings> read_converged_settings(const std::filesystem::path& dir, const std::string& test);
 
-// The lab fields an input file set itself: those are kept.
+// The lab fields an input file set itself: those are kept. The converged loading control comes
+// with its rate: it is applied only where neither loading nor loading_speed is given.
 struct GivenLabFields {
-  bool loading_speed = false, dt_factor = false, local_damping = false, d_mean = false;
+  bool loading_speed = false, loading = false, dt_factor = false, local_damping = false, d_mean = false;
 };
 
 // Applies the converged knobs to `lab` (and `d_mean`, the mean particle diameter) for a specimen

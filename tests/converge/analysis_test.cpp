@@ -12,11 +12,12 @@ using namespace dem::converge;
 namespace {
 
 RunRecord run(Knob k, double value, std::uint64_t seed, std::map<std::string, double> outcomes, double particle_steps,
-              double wall_s = 1.0) {
+              double wall_s = 1.0, const std::string& loading = "fixed") {
   RunRecord r;
   r.campaign_id = 7;
   r.knob = k;
   r.value = value;
+  r.loading = loading;
   r.seed = seed;
   r.outcomes = std::move(outcomes);
   r.particle_steps = particle_steps;
@@ -47,7 +48,7 @@ KnobSummary knob_of(Knob k, const std::vector<std::tuple<double, double, double>
 }  // namespace
 
 TEST_CASE("seed mean, sample scatter and relative error against the slowest rate") {
-  const KnobSummary s = summarize("brazilian", Knob::loading_speed, rate_runs());
+  const KnobSummary s = summarize("brazilian", Knob::loading_speed, rate_runs(), 0.025);
   REQUIRE(s.settings.size() == 3);
   CHECK(s.reference_value == 0.025);
   CHECK(s.settings[0].value == 0.025);  // ascending
@@ -129,7 +130,8 @@ TEST_CASE("choose: the cheapest loading rate inside the tolerance, not one beyon
                                                      {0.025, ref * 1.01, 40e6},
                                                      {0.05, ref * 0.985, 20e6},
                                                      {0.1, ref * 1.05, 10e6},
-                                                     {0.2, ref * 1.01, 5e6}});
+                                                     {0.2, ref * 1.01, 5e6}},
+                                0.0125);
   const Choice c = choose(s, 0.02);
   CHECK(c.value == 0.05);
   CHECK(c.error == Approx(0.015));
@@ -163,7 +165,7 @@ TEST_CASE("choose: a choice inside the tolerance by its mean only says it is not
       rs.push_back(run(Knob::loading_speed, 0.0125, seed, {{"tensile", 1.0e6}}, 80e6));
       rs.push_back(run(Knob::loading_speed, 0.05, seed, {{"tensile", 1.0e6 * (1 + fast[seed - 1])}}, 20e6));
     }
-    return summarize("brazilian", Knob::loading_speed, rs);
+    return summarize("brazilian", Knob::loading_speed, rs, 0.0125);
   };
   const Choice steady = choose(runs({0.01, 0.01, 0.01, 0.01}), 0.02);
   CHECK(steady.value == 0.05);
@@ -186,7 +188,7 @@ TEST_CASE("choose: a choice inside the tolerance by its mean only says it is not
 TEST_CASE("chosen settings: per-knob choices, lab defaults for knobs without data, JSON fields") {
   const double ref = 1.0e6;
   std::vector<KnobSummary> ks;
-  ks.push_back(knob_of(Knob::loading_speed, {{0.025, ref, 40e6}, {0.05, ref * 1.01, 20e6}, {0.1, ref * 1.03, 10e6}}));
+  ks.push_back(knob_of(Knob::loading_speed, {{0.025, ref, 40e6}, {0.05, ref * 1.01, 20e6}, {0.1, ref * 1.03, 10e6}}, 0.025));
   ks.push_back(knob_of(Knob::dt_factor, {{0.1, ref, 40e6}, {0.2, ref * 1.002, 20e6}, {0.5, ref * 1.015, 8e6}}));
   const ChosenSettings c = choose_settings("brazilian", ks, 0.02, 0.025);
   CHECK(c.loading_speed == 0.05);
@@ -205,6 +207,8 @@ TEST_CASE("chosen settings: per-knob choices, lab defaults for knobs without dat
                           "particles_across", "strain_rate", "inertial_number", "smaller_side"})
     CHECK(j.contains(key));
   CHECK(j["knobs"]["loading_speed"]["cost_ratio"].get<double>() == Approx(2.0));
+  CHECK(j["loading"] == "fixed");  // the only control with data
+  CHECK(j["knobs"]["loading_speed"]["loading"] == "fixed");
   CHECK(j["knobs"]["dt_factor"]["error"].get<double>() == Approx(0.015));
   CHECK(j["knobs"]["dt_factor"]["seeds"].get<int>() == 1);
   CHECK(j["knobs"]["dt_factor"]["resolved"].get<bool>() == false);  // one seed: no standard error
@@ -233,4 +237,156 @@ TEST_CASE("knob names parse and print; unknown ones are refused; a test's outcom
   CHECK(outcomes_of_interest("ucs") == std::vector<std::string>{"E", "nu", "ucs"});
   CHECK(outcomes_of_interest("brazilian") == std::vector<std::string>{"tensile"});
   CHECK_THROWS_AS(outcomes_of_interest("triaxial"), dem::InputError);
+}
+
+namespace {
+
+// Per seed an exact line in the speed: tensile = a_seed (1 + 2 v) MPa, a_seed = 1.0, 1.1, 1.2;
+// at 0.0125, 0.025, 0.05 m/s, plus 0.4 m/s off the line (+50 %), which the limit must ignore.
+std::vector<RunRecord> linear_rate_runs() {
+  std::vector<RunRecord> rs;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const double a = 1.0e6 + 0.1e6 * static_cast<double>(seed - 1);
+    for (double v : {0.0125, 0.025, 0.05}) rs.push_back(run(Knob::loading_speed, v, seed, {{"tensile", a * (1 + 2 * v)}}, 1e6 / v));
+    rs.push_back(run(Knob::loading_speed, 0.4, seed, {{"tensile", a * 1.5}}, 1e6 / 0.4));
+  }
+  return rs;
+}
+
+}  // namespace
+
+TEST_CASE("with two fixed speeds or more the reference is the zero-rate limit, extrapolated per seed") {
+  const KnobSummary s = summarize("brazilian", Knob::loading_speed, linear_rate_runs());
+  CHECK(s.reference_value == kZeroRate);
+  const Setting& z = s.reference();
+  CHECK(z.extrapolated);
+  CHECK(z.value == 0.0);
+  CHECK(z.seeds == 3);
+  // The intercepts are a_seed exactly: the line through the three slowest speeds.
+  CHECK(z.per_seed.at("tensile").at(1) == Approx(1.0e6));
+  CHECK(z.per_seed.at("tensile").at(3) == Approx(1.2e6));
+  CHECK(z.mean.at("tensile") == Approx(1.1e6));
+  CHECK(z.scatter.at("tensile") == Approx(0.1e6));
+  // 0.025 m/s: mean 1.1 (1 + 0.05) = 1.155 MPa, 5 % above the limit; paired: 5 % of a_seed / 1.1.
+  const Setting& mid = s.settings[2];
+  REQUIRE(mid.value == 0.025);
+  CHECK(mid.error == Approx(0.05));
+  CHECK(mid.error_scatter == Approx(0.05 * 0.1 / 1.1));  // sd over seeds of 0.05 a_seed / 1.1e6
+  CHECK(mid.paired_seeds == 3);
+  // No cost of its own: ratios are taken against the slowest fixed rate that was run.
+  CHECK(s.cost_reference().value == 0.0125);
+  CHECK(z.particle_steps == 0.0);
+  // The slowest speed alone is the reference when it is the only fixed one.
+  std::vector<RunRecord> one;
+  for (const RunRecord& r : linear_rate_runs())
+    if (r.value == 0.05) one.push_back(r);
+  CHECK(default_reference(Knob::loading_speed, one) == 0.05);
+  CHECK_THROWS_WITH(summarize("brazilian", Knob::loading_speed, one, kZeroRate), Catch::Contains("two speeds"));
+}
+
+TEST_CASE("the zero-rate limit uses the slowest three speeds only, and a seed needs two of them") {
+  std::vector<RunRecord> rs = linear_rate_runs();
+  // A fourth seed run only at 0.0125 and 0.4 m/s has one point among the slowest three: no limit.
+  rs.push_back(run(Knob::loading_speed, 0.0125, 4, {{"tensile", 9e6}}, 1e8));
+  rs.push_back(run(Knob::loading_speed, 0.4, 4, {{"tensile", 9e6}}, 2.5e6));
+  const KnobSummary s = summarize("brazilian", Knob::loading_speed, rs);
+  CHECK(s.reference().seeds == 3);
+  CHECK(s.reference().mean.at("tensile") == Approx(1.1e6));  // 0.4 m/s (+50 %) did not bend the line
+}
+
+namespace {
+
+// A study of two controls: fixed at 0.0125..0.05 (exact lines as above) and elastic_fast at
+// 0.025 and 0.05, each with the error and cost given (errors against the zero-rate limit).
+KnobSummary two_controls(double ef_error_025, double ef_error_05) {
+  std::vector<RunRecord> rs = linear_rate_runs();
+  std::erase_if(rs, [](const RunRecord& r) { return r.value == 0.4; });
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const double a = 1.0e6 + 0.1e6 * static_cast<double>(seed - 1);
+    rs.push_back(run(Knob::loading_speed, 0.025, seed, {{"tensile", a * (1 + ef_error_025)}}, 0.5e6 / 0.025, 1.0,
+                     "elastic_fast"));
+    rs.push_back(run(Knob::loading_speed, 0.05, seed, {{"tensile", a * (1 + ef_error_05)}}, 0.5e6 / 0.05, 1.0,
+                     "elastic_fast"));
+  }
+  return summarize("brazilian", Knob::loading_speed, rs);
+}
+
+}  // namespace
+
+TEST_CASE("loading controls are series of one study, measured against the fixed-rate reference") {
+  const KnobSummary s = two_controls(0.01, 0.015);
+  // zero-rate limit, fixed 0.0125 0.025 0.05, elastic_fast 0.025 0.05.
+  REQUIRE(s.settings.size() == 6);
+  CHECK(s.settings[0].extrapolated);
+  CHECK(s.settings[3].loading == "fixed");
+  CHECK(s.settings[4].loading == "elastic_fast");
+  CHECK(s.settings[4].value == 0.025);
+  CHECK(s.settings[4].error == Approx(0.01));
+  CHECK_FALSE(s.settings[4].reference);
+  // Fixed: 2.5 % at 0.0125, 5 % at 0.025, 10 % at 0.05. Within 2 %: elastic_fast 0.025 (1 %) and
+  // 0.05 (1.5 %); 0.05 is the cheaper, 8e7 / 1e7 = 8x fewer particle-steps than fixed 0.0125.
+  const Choice c = choose(s, 0.02);
+  CHECK(c.loading == "elastic_fast");
+  CHECK(c.value == 0.05);
+  CHECK(c.error == Approx(0.015));
+  CHECK(c.cost_ratio == Approx(8.0));
+  CHECK_THAT(c.why, Catch::Contains("with elastic_fast loading") && Catch::Contains("zero-rate limit") &&
+                        Catch::Contains("than the slowest fixed rate 0.0125"));
+  // A series is judged between its own settings and the reference: elastic_fast 0.025 outside
+  // (3 %) bars elastic_fast 0.05 (1.5 %), and fixed has nothing inside 2 %.
+  const Choice barred = choose(two_controls(0.03, 0.015), 0.02);
+  CHECK(barred.loading == "fixed");
+  CHECK(barred.value == 0.0125);
+  CHECK_FALSE(barred.resolved);
+  CHECK_THAT(barred.why, Catch::Contains("no setting is within 2.00% of the zero-rate limit") &&
+                             Catch::Contains("not 0.05 with elastic_fast loading"));
+  // Within 3 %, fixed 0.0125 (2.5 %) and elastic_fast 0.025 (3 %) qualify, and 0.05 (1.5 %)
+  // beyond it: the cheapest is elastic_fast 0.05.
+  const Choice wide = choose(two_controls(0.03, 0.015), 0.031);
+  CHECK(wide.loading == "elastic_fast");
+  CHECK(wide.value == 0.05);
+  // chosen settings carry the control with the speed.
+  const ChosenSettings cs = choose_settings("brazilian", {s}, 0.02, 0.025);
+  CHECK(cs.loading == "elastic_fast");
+  CHECK(cs.loading_speed == 0.05);
+  CHECK(to_json(cs)["loading"] == "elastic_fast");
+  // A reference given as a speed is the fixed-rate setting there, not elastic_fast at that speed.
+  std::vector<RunRecord> rs = linear_rate_runs();
+  rs.push_back(run(Knob::loading_speed, 0.025, 1, {{"tensile", 5e6}}, 1, 1, "elastic_fast"));
+  const KnobSummary given = summarize("brazilian", Knob::loading_speed, rs, 0.025);
+  CHECK(given.reference().loading == "fixed");
+  CHECK(given.reference().mean.at("tensile") == Approx(1.1e6 * 1.05));
+}
+
+TEST_CASE("choose --keep: knobs without data keep an earlier file's choice and its fields, studied ones are new") {
+  const double ref = 1.0e6;
+  const ChosenSettings c =
+      choose_settings("brazilian", {knob_of(Knob::loading_speed, {{0.025, ref, 40e6}, {0.05, ref * 1.01, 20e6}}, 0.025)},
+                      0.02, 0.025);
+  const nlohmann::json earlier = {{"test", "brazilian"},
+                                  {"loading_speed", 0.01},
+                                  {"strain_rate", 0.4},
+                                  {"dt_factor", 0.5},
+                                  {"local_damping", 0.6},
+                                  {"d_mean", 5e-4},
+                                  {"particles_across", 50},
+                                  {"knobs",
+                                   {{"loading_speed", {{"value", 0.01}}},
+                                    {"dt_factor", {{"value", 0.5}, {"reference", 0.1}}},
+                                    {"local_damping", {{"value", 0.6}}},
+                                    {"resolution", {{"value", 50}}}}}};
+  const nlohmann::json j = keep_unstudied_knobs(to_json(c), earlier, "old.json");
+  CHECK(j["loading_speed"] == 0.05);  // studied here: the new choice
+  CHECK(j["knobs"]["loading_speed"]["value"] == 0.05);
+  CHECK(j["dt_factor"] == 0.5);  // kept, not the lab default 0.2
+  CHECK(j["knobs"]["dt_factor"]["reference"] == 0.1);
+  CHECK(j["local_damping"] == 0.6);
+  CHECK(j["d_mean"] == 5e-4);
+  CHECK(j["particles_across"] == 50);
+  CHECK_THAT(j["why"].get<std::string>(), Catch::Contains("dt_factor: no data in this database, kept from old.json") &&
+                                              Catch::Contains("resolution: no data in this database, kept from old.json") &&
+                                              !Catch::Contains("lab default kept"));
+  nlohmann::json other = earlier;
+  other["test"] = "ucs";
+  CHECK_THROWS_WITH(keep_unstudied_knobs(to_json(c), other, "old.json"), Catch::Contains("old.json") && Catch::Contains("brazilian"));
 }

@@ -101,7 +101,8 @@ TEST_CASE("a convergence sweep is recorded, resumed, extended and read back") {
   CHECK(load_runs(db, "ucs").empty());
   CHECK(load_runs(db, "brazilian", Knob::dt_factor).empty());
 
-  const std::vector<KnobSummary> all = summarize_test(db, "brazilian");
+  // Against the slowest rate (the zero-rate limit is the default; its own test is below).
+  const std::vector<KnobSummary> all = summarize_test(db, "brazilian", {{Knob::loading_speed, 0.05}});
   REQUIRE(all.size() == 1);
   const KnobSummary& s = all[0];
   CHECK(s.reference_value == 0.05);
@@ -122,6 +123,46 @@ TEST_CASE("a convergence sweep is recorded, resumed, extended and read back") {
   const auto paths = write_convergence_charts(all, 0.02, "test", dir.file("charts/conv"));
   REQUIRE(paths.size() == 2);
   for (const auto& p : paths) CHECK(fs::file_size(p) > 1000);
+}
+
+TEST_CASE("a loading_speed study runs each loading control as a series of one campaign") {
+  TempDir dir;
+  dem::store::ResultsDb db(dir.file("conv.sqlite"));
+  FakeRunner fake;
+  std::vector<std::string> loadings_run;
+  auto runner = [&](const RunConfig& c) {
+    loadings_run.push_back(dem::lab::lab_settings_schema().text(c.spec.settings, "loading"));
+    return fake(c);
+  };
+  const SweepReport plain = run_sweep(db, brazilian_rates({0.1, 0.2}), runner, nullptr, "test-version");
+  CHECK(plain.ran == 4);
+  // The same fixed runs with a second control: the fixed ones keep their keys and are skipped.
+  SweepRequest both = brazilian_rates({0.1, 0.2});
+  both.loadings = {"fixed", "elastic_fast"};
+  std::ostringstream log;
+  const SweepReport second = run_sweep(db, both, runner, &log, "test-version");
+  CHECK(second.skipped == 4);
+  CHECK(second.ran == 4);
+  CHECK(second.campaign_id == plain.campaign_id);
+  CHECK(std::count(loadings_run.begin(), loadings_run.end(), "elastic_fast") == 4);
+  CHECK_THAT(log.str(), Catch::Contains("loading_speed = 0.2 elastic_fast seed 2"));
+  const std::vector<RunRecord> runs = load_runs(db, "brazilian");
+  REQUIRE(runs.size() == 8);
+  CHECK(std::count_if(runs.begin(), runs.end(), [](const RunRecord& r) { return r.loading == "elastic_fast"; }) == 4);
+  const KnobSummary s = summarize_test(db, "brazilian").at(0);
+  CHECK(s.reference().extrapolated);  // two fixed speeds: the zero-rate limit
+  // tensile = 1e6 (1 + v) + 1e3 seed: the limit of each seed is 1e6 + 1e3 seed.
+  CHECK(s.reference().mean.at("tensile") == Approx(1e6 + 1.5e3));
+  CHECK(std::count_if(s.settings.begin(), s.settings.end(), [](const Setting& st) { return st.loading == "elastic_fast"; }) == 2);
+  // The chart draws each control as its own series.
+  const dem::plot::Chart chart = error_vs_cost_chart({s}, 0.02, "t");
+  CHECK(std::count_if(chart.series.begin(), chart.series.end(),
+                      [](const dem::plot::Series& x) { return x.label.find("[elastic_fast loading]") != std::string::npos; }) == 1);
+  // An unknown control is refused before anything runs, naming the flag and the allowed names.
+  SweepRequest bad = brazilian_rates({0.1});
+  bad.loadings = {"slowly"};
+  CHECK_THROWS_WITH(run_sweep(db, bad, runner, nullptr, "test-version"),
+                    Catch::Contains("--loading") && Catch::Contains("elastic_fast"));
 }
 
 TEST_CASE("a failing run is recorded as failed with its error and retried by the next sweep") {

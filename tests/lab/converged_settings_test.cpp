@@ -64,6 +64,35 @@ TEST_CASE("fields the input file sets itself are kept, and a coarser resolution 
   CHECK_THAT(lines[3], Contains("25 across") && Contains("coarser than the converged 50"));
 }
 
+TEST_CASE("the loading control chosen with the rate is applied with it, unless the input sets either") {
+  nlohmann::json j = chosen_ucs();
+  j["loading"] = "elastic_fast";
+  const ConvergedSettings c = converged_settings_from_json(j, "chosen-ucs.json");
+  REQUIRE(c.loading.has_value());
+  CHECK(*c.loading == Loading::elastic_fast);
+  LabSettings lab;
+  double d_mean = 1e-3;
+  const auto lines = apply_converged_settings(c, 0.10, 0.05, GivenLabFields{}, lab, d_mean);
+  CHECK(lab.loading == Loading::elastic_fast);
+  CHECK(lab.loading_speed == Approx(0.05));
+  CHECK_THAT(lines[1], Contains("loading elastic_fast") && !Contains("as given"));
+  // A speed of the input's own comes with its own control: fixed stays.
+  for (const bool speed_given : {true, false}) {
+    LabSettings mine;
+    GivenLabFields given;
+    given.loading_speed = speed_given;
+    given.loading = !speed_given;
+    const auto kept = apply_converged_settings(c, 0.10, 0.05, given, mine, d_mean);
+    CHECK(mine.loading == Loading::fixed);
+    CHECK_THAT(kept[1], Contains("loading fixed as given") && Contains("converged: elastic_fast"));
+  }
+  // Files without the field (chosen among fixed rates) say nothing; a bad name is refused, naming the file.
+  CHECK_FALSE(converged_settings_from_json(chosen_ucs(), "chosen-ucs.json").loading.has_value());
+  j["loading"] = "slowly";
+  CHECK_THROWS_WITH(converged_settings_from_json(j, "chosen-ucs.json"),
+                    Contains("chosen-ucs.json") && Contains("loading") && Contains("elastic_fast"));
+}
+
 TEST_CASE("only the knobs with convergence data are applied") {
   nlohmann::json j = chosen_ucs();
   j["knobs"].erase("dt_factor");
