@@ -8,9 +8,12 @@
 
 namespace dem {
 
-inline constexpr const char* kModelVersion = "2026.12.2";
+// 2026.12.3: the crack initiation stress is interpolated to the step of the first bond failure
+// (engine/lab/curve_landmarks.hpp), not read at the next curve record; the laws are those of
+// 2026.12.2.
+inline constexpr const char* kModelVersion = "2026.12.3";
 
-// "2026.12.2 native": what run keys hold.
+// "2026.12.3 native": what run keys hold.
 std::string results_version();
 
 }  // namespace dem

@@ -70,6 +70,7 @@ std::string bonded_sample_trace(int threads) {
 // One entry per model version: add the new fingerprint when you raise kModelVersion.
 const std::map<std::string, std::string> kFingerprints = {
     {"2026.12.2", "610be5da224c224a"},
+    {"2026.12.3", "610be5da224c224a"},  // a lab measurement changed (crack initiation), not the laws
 };
 
 }  // namespace

@@ -36,16 +36,22 @@ TEST_CASE("direct shear: servo-held normal stress, outcomes from the curve, stop
   REQUIRE(r.curve.size() > 20);
   REQUIRE(r.joint_particles > 0);
 
-  // Peak: the largest recorded shear stress, at its displacement; crack initiation: the stress at
-  // the first point with a failure.
-  double peak = 0, at = 0, first_crack = -1;
-  for (const ShearPoint& p : r.curve) {
+  // Peak: the largest recorded shear stress, at its displacement; crack initiation: the stress
+  // at the first failure, between the point before it and the first point that counted one.
+  double peak = 0, at = 0;
+  std::size_t first_crack = 0;
+  for (std::size_t k = 0; k < r.curve.size(); ++k) {
+    const ShearPoint& p = r.curve[k];
     if (p.shear_stress > peak) { peak = p.shear_stress; at = p.displacement; }
-    if (first_crack < 0 && p.failures.total() > 0) first_crack = p.shear_stress;
+    if (first_crack == 0 && p.failures.total() > 0) first_crack = k;
   }
   CHECK(r.peak_stress == peak);
   CHECK(r.peak_displacement == at);
-  CHECK(r.crack_init_stress == first_crack);
+  REQUIRE(first_crack > 0);
+  const double lo = std::min(r.curve[first_crack - 1].shear_stress, r.curve[first_crack].shear_stress);
+  const double hi = std::max(r.curve[first_crack - 1].shear_stress, r.curve[first_crack].shear_stress);
+  CHECK(r.crack_init_stress >= lo);
+  CHECK(r.crack_init_stress <= hi);
   CHECK(r.crack_init_stress <= r.peak_stress);
   // The run ended past the peak, on a residual below it (the rock bridges were cut).
   CHECK(r.curve.back().displacement > r.peak_displacement + 2 * spec.residual_window);
