@@ -16,11 +16,15 @@ std::string num(double v) { return format_number(v, 3); }
 
 std::string series_label(const KnobSummary& s, bool several) {
   std::string l = converge::knob_label(s.knob);
-  if (!s.settings.empty()) {
+  // The range of the values run (the zero-rate limit, at 0, was not run).
+  double lo = INFINITY, hi = -INFINITY;
+  for (const Setting& st : s.settings)
+    if (!st.extrapolated) lo = std::min(lo, st.value), hi = std::max(hi, st.value);
+  if (lo <= hi) {
     l += ' ';
-    l += num(s.settings.front().value);
+    l += num(lo);
     l += "..";
-    l += num(s.settings.back().value);
+    l += num(hi);
   }
   if (several) {
     l += " [campaign ";

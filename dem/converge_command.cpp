@@ -84,10 +84,11 @@ std::map<converge::Knob, double> parse_references(const std::vector<std::string>
   return out;
 }
 
-// "ucs (small specimen): error (max of E, nu, ucs) vs cost", from the registry.
+// "ucs: error (max of E, nu, ucs) vs cost", from the registry (the specimen is the study's base:
+// the small default or what --set made it).
 std::string chart_title(const std::string& test) {
   const std::vector<std::string>& key = lab::lab_test(test, "dem converge").key_outcomes;
-  return test + " (small specimen): error (" + (key.size() > 1 ? "max of " : "") + join_names(key) + ") vs cost";
+  return test + ": error (" + (key.size() > 1 ? "max of " : "") + join_names(key) + ") vs cost";
 }
 
 std::vector<std::string> charts(const std::vector<converge::KnobSummary>& all, const ConvergeOptions& o,
@@ -197,11 +198,13 @@ int run_choose(const ConvergeOptions& o) {
     return 0;
   }
   for (const auto& s : summaries) std::printf("%s\n", converge::format_summary(s).c_str());
-  std::printf("chosen for %s within %.3g%%: loading_speed %.4g m/s (%s loading), dt_factor %.3g, local_damping %.3g, d_mean %.4g m "
-              "(%.3g across)\n",
-              o.scene.c_str(), 100 * o.tolerance, chosen.loading_speed, chosen.loading.c_str(), chosen.dt_factor, chosen.local_damping,
-              chosen.d_mean, chosen.particles_across);
-  std::printf("why: %s\nwritten: %s\n", chosen.why.c_str(), path.c_str());
+  // From the file written, so that the knobs kept from --keep show as they are applied.
+  std::printf("chosen for %s within %.3g%%: loading_speed %.4g m/s (%s loading), dt_factor %.3g, local_damping %.3g, "
+              "d_mean %.4g m (%.3g across)\n",
+              o.scene.c_str(), 100 * o.tolerance, j.at("loading_speed").get<double>(),
+              j.at("loading").get<std::string>().c_str(), j.at("dt_factor").get<double>(),
+              j.at("local_damping").get<double>(), j.at("d_mean").get<double>(), j.at("particles_across").get<double>());
+  std::printf("why: %s\nwritten: %s\n", j.at("why").get<std::string>().c_str(), path.c_str());
   return 0;
 }
 

@@ -102,8 +102,11 @@ std::vector<std::string> apply_converged_settings(const ConvergedSettings& c, do
       if (n == name)
         return k.value == k.reference
                    ? "the reference itself, nothing cheaper within " + pct(c.tolerance)
-                   : pct(k.error) + " from the reference " + format_number(k.reference, 4) + " at " +
-                         format_number(k.cost_ratio, 3) + "x fewer particle-steps" +
+                   : pct(k.error) + " from " +
+                         (k.reference == 0 ? std::string("the zero-rate limit")
+                                           : "the reference " + format_number(k.reference, 4)) +
+                         " at " + format_number(k.cost_ratio, 3) + "x fewer particle-steps" +
+                         (k.reference == 0 ? " than the slowest fixed rate" : "") +
                          (k.resolved == false ? "; not resolved: " + pct(k.error) + " + 2 standard errors = " +
                                                     pct(k.error + 2 * k.error_se) + " > " + pct(c.tolerance) +
                                                     ", more seeds needed"

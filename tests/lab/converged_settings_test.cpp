@@ -67,6 +67,7 @@ TEST_CASE("fields the input file sets itself are kept, and a coarser resolution 
 TEST_CASE("the loading control chosen with the rate is applied with it, unless the input sets either") {
   nlohmann::json j = chosen_ucs();
   j["loading"] = "elastic_fast";
+  j["knobs"]["loading_speed"]["reference"] = 0.0;  // measured against the zero-rate limit
   const ConvergedSettings c = converged_settings_from_json(j, "chosen-ucs.json");
   REQUIRE(c.loading.has_value());
   CHECK(*c.loading == Loading::elastic_fast);
@@ -75,6 +76,7 @@ TEST_CASE("the loading control chosen with the rate is applied with it, unless t
   const auto lines = apply_converged_settings(c, 0.10, 0.05, GivenLabFields{}, lab, d_mean);
   CHECK(lab.loading == Loading::elastic_fast);
   CHECK(lab.loading_speed == Approx(0.05));
+  CHECK_THAT(lines[0], Contains("0.47% from the zero-rate limit") && Contains("than the slowest fixed rate"));
   CHECK_THAT(lines[1], Contains("loading elastic_fast") && !Contains("as given"));
   // A speed of the input's own comes with its own control: fixed stays.
   for (const bool speed_given : {true, false}) {

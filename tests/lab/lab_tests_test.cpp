@@ -203,7 +203,11 @@ TEST_CASE("elastic_fast loading: the uniaxial test of the fixed rate in fewer st
   adaptive.loading = Loading::elastic_fast;
   const UcsResult f = run_ucs(MicroParams{}, spec, fixed, 3);
   const UcsResult a = run_ucs(MicroParams{}, spec, adaptive, 3);
-  INFO("steps " << f.steps << " fixed, " << a.steps << " elastic_fast; UCS " << f.ucs << ", " << a.ucs);
+  INFO("steps " << f.steps << " fixed, " << a.steps << " elastic_fast; UCS " << f.ucs << ", " << a.ucs
+                << "; crack initiation " << f.crack_init_stress << ", " << a.crack_init_stress);
+  // The first failure comes in the fast stage; read at its step, not at the next record, the
+  // crack initiation stress is the fixed control's within a few per cent.
+  CHECK(a.crack_init_stress == Approx(f.crack_init_stress).epsilon(0.03));  // measured +1.1 %
   CHECK(a.youngs_modulus == Approx(f.youngs_modulus).epsilon(0.02));
   CHECK(a.poisson_ratio == Approx(f.poisson_ratio).epsilon(0.03));
   CHECK(a.ucs == Approx(f.ucs).epsilon(0.03));
