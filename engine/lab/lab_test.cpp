@@ -35,7 +35,9 @@ const schema::Schema<LabSettings>& lab_settings_schema() {
              {Loading::adaptive_to_peak,
               {"adaptive_to_peak", "as adaptive until the stress has dropped past the peak, then at loading_speed to the end"}},
              {Loading::elastic_fast,
-              {"elastic_fast", "at the largest speed while the specimen is elastic (tangent stiffness at least elastic_share of the stiffest), then at loading_speed to the end"}}}),
+              {"elastic_fast", "at the largest speed while the specimen is elastic (tangent stiffness at least elastic_share of the stiffest), then at loading_speed to the end"}},
+             {Loading::residual_fast,
+              {"residual_fast", "at loading_speed until the stress has dropped past the peak, then faster while the stage is stable (tangent within 1 - elastic_share of the stiffest before the peak)"}}}),
         schema::number<S>("speed_factor", "-", Range::closed(1, 64), "adaptive loading: the largest speed over loading_speed",
                           [](S& s) -> double& { return s.speed_factor; }),
         schema::number<S>("slow_utilisation", "-", Range::open_closed(0, 1),
@@ -49,7 +51,7 @@ const schema::Schema<LabSettings>& lab_settings_schema() {
                            [](S& s) -> int& { return s.calm_records; }),
         schema::added_later(
             schema::number<S>("elastic_share", "-", Range::open(0, 1),
-                              "elastic_fast loading: share of the stiffest tangent stiffness below which damage has begun",
+                              "elastic_fast loading: share of the stiffest tangent stiffness below which damage has begun; residual_fast: 1 - the share of it within which the residual stage is stable",
                               [](S& s) -> double& { return s.elastic_share; }),
             0.9),
     };

@@ -30,6 +30,11 @@ enum class Loading : std::int64_t {
   // last calm_records points at least elastic_share of the stiffest so far), then loading_speed
   // to the end: the damage stage before the peak sets the strength's rate error.
   elastic_fast = 3,
+  // loading_speed until the stress has dropped past the peak, then up to speed_factor x
+  // loading_speed while the stage is stable: the curve's tangent over the last calm_records
+  // points within (1 - elastic_share) of the stiffest tangent before the peak, either sign.
+  // Up to the first speed-up the run is the fixed one, bit for bit.
+  residual_fast = 4,
 };
 
 struct LabSettings {
@@ -44,7 +49,8 @@ struct LabSettings {
   double slow_utilisation = 0.9;   // adaptive: from here on (most loaded bond) at loading_speed
   double fast_utilisation = 0.6;   // adaptive: up to here at the largest speed
   int calm_records = 5;            // adaptive: records without a failure before it speeds up
-  double elastic_share = 0.9;      // elastic_fast: tangent share of the stiffest below which damage began
+  double elastic_share = 0.9;      // elastic_fast: tangent share of the stiffest below which damage began;
+                                   // residual_fast: 1 - the share within which the stage is stable
 };
 
 const schema::Schema<LabSettings>& lab_settings_schema();

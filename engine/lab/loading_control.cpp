@@ -8,7 +8,8 @@ namespace dem::lab {
 LoadingController::LoadingController(const LabSettings& s, std::int64_t failures)
     : adaptive_(s.loading != Loading::fixed),
       hold_after_peak_(s.loading == Loading::adaptive_to_peak),
-      by_stiffness_(s.loading == Loading::elastic_fast),
+      by_stiffness_(s.loading == Loading::elastic_fast || s.loading == Loading::residual_fast),
+      residual_fast_(s.loading == Loading::residual_fast),
       reference_(s.loading_speed),
       largest_(s.loading != Loading::fixed ? s.speed_factor * s.loading_speed : s.loading_speed),
       slow_(s.slow_utilisation),
@@ -21,6 +22,13 @@ LoadingController::LoadingController(const LabSettings& s, std::int64_t failures
 
 double LoadingController::update(double utilisation, std::int64_t failures, bool post_peak, double tangent) {
   if (!adaptive_) return speed_;
+  if (residual_fast_) {
+    // The stiffest tangent of the rise (before the drop) is the scale of "levelled off".
+    if (std::isfinite(tangent) && !post_peak) stiffest_ = std::max(stiffest_, tangent);
+    const bool stable = post_peak && std::isfinite(tangent) && std::fabs(tangent) <= (1.0 - elastic_share_) * stiffest_;
+    speed_ = stable ? std::min(largest_, 2.0 * speed_) : reference_;
+    return speed_;
+  }
   if (by_stiffness_) {
     if (std::isfinite(tangent) && !held_) {
       stiffest_ = std::max(stiffest_, tangent);

@@ -24,6 +24,13 @@
 // elastic_share of the stiffest tangent so far. Scattered bonds that break in that stage leave
 // the stiffness as it was; from the first drop below the share (damage has begun, the stage
 // whose speed sets the strength's rate error) to the end it holds loading_speed.
+// residual_fast is the fixed control up to the peak and through the drop after it, where the
+// bridges fail; once the stress has dropped past the peak and the curve has levelled off (the
+// tangent over the last calm_records points, of either sign, within (1 - elastic_share) of the
+// stiffest tangent before the peak) it speeds up, by at most 2x per point to speed_factor x
+// loading_speed, and drops back at once when the stress moves faster again or climbs back to
+// the peak. Until its first speed-up a run is the fixed run bit for bit, so the two differ
+// only in the residual stage.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -75,7 +82,7 @@ class LoadingController {
   }
 
  private:
-  bool adaptive_, hold_after_peak_, by_stiffness_;
+  bool adaptive_, hold_after_peak_, by_stiffness_, residual_fast_;
   bool held_ = false;
   double reference_, largest_, slow_, fast_, elastic_share_;
   double stiffest_ = 0;
@@ -99,7 +106,7 @@ double tangent_over(const Curve& curve, int window, X x, Y y) {
 
 // The speed for the next interval after a curve point, measuring only what the control's rule
 // reads: the most loaded bond's utilisation (adaptive, adaptive_to_peak; a pass over the bonds)
-// or the curve's tangent (elastic_fast). x, y: the curve point's abscissa and stress.
+// or the curve's tangent (elastic_fast, residual_fast). x, y: the curve point's abscissa and stress.
 template <class Sim, class Curve, class X, class Y>
 double next_speed(LoadingController& control, const Sim& sim, const Curve& curve, X x, Y y,
                   std::int64_t failures, bool post_peak) {

@@ -44,7 +44,7 @@ TEST_CASE("the JSON Schema files for editors hold every field with its range, ch
   CHECK(micro.at("properties").at("kn").at("default") == 3.0e8);
   CHECK(micro.at("properties").at("envelope").at("enum") == nlohmann::json({"printed", "closed"}));
   const auto& lab = schemas.at("lab-settings.schema.json");
-  CHECK(lab.at("properties").at("loading").at("enum") == nlohmann::json({"fixed", "adaptive", "adaptive_to_peak", "elastic_fast"}));
+  CHECK(lab.at("properties").at("loading").at("enum") == nlohmann::json({"fixed", "adaptive", "adaptive_to_peak", "elastic_fast", "residual_fast"}));
 }
 
 TEST_CASE("docs/schemas holds the JSON Schema files the schemas make", "[lab][schema]") {

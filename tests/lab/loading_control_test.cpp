@@ -186,3 +186,40 @@ TEST_CASE("the other controls do not read the tangent", "[loading]") {
   CHECK_FALSE(a.by_stiffness());
   for (int k = 0; k < 8; ++k) CHECK(a.update(0.1, 0, false, 1.0 / (k + 1)) == b.update(0.1, 0));
 }
+
+namespace {
+LabSettings residual_fast() {
+  LabSettings s;
+  s.loading = Loading::residual_fast;
+  s.loading_speed = 0.01;
+  s.speed_factor = 4.0;
+  s.elastic_share = 0.9;  // stable: |tangent| within 10 % of the stiffest tangent of the rise
+  return s;
+}
+}  // namespace
+
+TEST_CASE("residual_fast is the fixed control through the rise and the drop after the peak", "[loading]") {
+  LoadingController c(residual_fast(), 0);
+  CHECK(c.by_stiffness());
+  // The rise, stiffest 100; failures and a flat tangent before the peak change nothing.
+  for (double t : {80.0, 100.0, 60.0, 2.0, -1.0}) CHECK(c.update(0.0, 50, false, t) == 0.01);
+  // The drop after the peak: steep, so still the reference speed.
+  for (double t : {-300.0, -50.0, -11.0}) CHECK(c.update(0.0, 80, true, t) == 0.01);
+}
+
+TEST_CASE("residual_fast speeds up 2x per point in a stable residual stage and drops back at once", "[loading]") {
+  LoadingController c(residual_fast(), 0);
+  c.update(0.0, 0, false, 100.0);                  // stiffest tangent of the rise: 100
+  CHECK(c.update(0.0, 10, true, 9.9) == 0.02);     // |9.9| <= 10: stable, 2x
+  CHECK(c.update(0.0, 12, true, -9.9) == 0.04);    // either sign, failures ignored
+  CHECK(c.update(0.0, 12, true, 0.0) == 0.04);     // never above speed_factor x loading_speed
+  CHECK(c.update(0.0, 12, true, -10.5) == 0.01);   // the stress moves again: the reference at once
+  CHECK(c.update(0.0, 12, true, 1.0) == 0.02);
+  CHECK(c.update(0.0, 12, false, 1.0) == 0.01);    // back up to the peak: the reference
+  CHECK(c.update(0.0, 12, true, NAN) == 0.01);     // no tangent: the reference
+  // The tangent after the peak does not raise the scale: a stiff reloading counts as unstable.
+  LoadingController d(residual_fast(), 0);
+  d.update(0.0, 0, false, 100.0);
+  CHECK(d.update(0.0, 0, true, 500.0) == 0.01);
+  CHECK(d.update(0.0, 0, true, 5.0) == 0.02);      // still judged against 100
+}
