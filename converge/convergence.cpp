@@ -112,7 +112,7 @@ Setting zero_rate_limit(const std::vector<Setting>& fixed, const std::vector<std
 }  // namespace
 
 const std::string& fixed_loading() {
-  static const std::string name = lab::lab_settings_schema().text(lab::LabSettings{}, "loading");
+  static const std::string name = lab::to_string(lab::Loading::fixed);
   return name;
 }
 

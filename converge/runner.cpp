@@ -82,7 +82,7 @@ RunConfig apply_knob(const BaseSpec& base, Knob knob, double value, std::uint64_
     case Knob::loading_speed: lab::lab_settings_schema().set_number(c.spec.settings, "loading_speed", value, "--values"); break;
     case Knob::local_damping: lab::lab_settings_schema().set_number(c.spec.settings, "local_damping", value, "--values"); break;
   }
-  if (!loading.empty()) lab::lab_settings_schema().set_choice(c.spec.settings, "loading", loading, "--loading");
+  if (!loading.empty()) c.spec.settings.loading = lab::parse_loading(loading, "--loading");
   return c;
 }
 

@@ -59,7 +59,7 @@ SweepReport run_sweep(store::ResultsDb& db, const SweepRequest& request, const R
     rq.seed = static_cast<std::int64_t>(c.seed);
     if (c.spec.spec.contains("alpha")) rq.alpha = c.spec.spec.at("alpha").get<double>();
     if (c.spec.spec.contains("normal_stress")) rq.normal_stress = c.spec.spec.at("normal_stress").get<double>();
-    const std::string loading = lab::lab_settings_schema().text(c.spec.settings, "loading");
+    const std::string loading = lab::to_string(c.spec.settings.loading);
     const std::string control = loading == fixed_loading() ? "" : " " + loading;
     rq.group_key = to_string(c.knob) + "=" + num(c.value) + control;
     rq.coordinates = {{to_string(c.knob), c.value}, {"seed", static_cast<double>(c.seed)}};

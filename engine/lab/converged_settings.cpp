@@ -66,9 +66,7 @@ ConvergedSettings converged_settings_from_json(const nlohmann::json& j, const st
       c.strain_rate = require_range("strain_rate", r, r > 0 && r <= 1e3, "a strain rate in (0, 1000] 1/s");
       if (j.contains("loading")) {
         if (!j.at("loading").is_string()) throw InputError(source + ": 'loading' must be a lab.loading name");
-        LabSettings s;
-        lab_settings_schema().set_choice(s, "loading", j.at("loading").get<std::string>(), source);
-        c.loading = s.loading;
+        c.loading = parse_loading(j.at("loading").get<std::string>(), source);
       }
     } else if (name == to_string(Knob::dt_factor)) {
       const double f = number_at(j, "dt_factor", source);
@@ -129,11 +127,8 @@ std::vector<std::string> apply_converged_settings(const ConvergedSettings& c, do
   if (c.loading) {
     const bool kept = given.loading || given.loading_speed;
     if (!kept) lab.loading = *c.loading;
-    LabSettings chosen;
-    chosen.loading = *c.loading;
-    const std::string name = lab_settings_schema().text(chosen, "loading");
-    lines.push_back("loading " + lab_settings_schema().text(lab, "loading") + (kept ? " as given" : "") +
-                    " (converged: " + name + " with the loading speed above)");
+    lines.push_back("loading " + to_string(lab.loading) + (kept ? " as given" : "") + " (converged: " +
+                    to_string(*c.loading) + " with the loading speed above)");
   }
   if (c.dt_factor) {
     if (!given.dt_factor) lab.dt_factor = *c.dt_factor;

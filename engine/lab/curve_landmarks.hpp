@@ -23,18 +23,28 @@ inline double stress_at_first_failure(const std::vector<BondFailure>& failures, 
   return y0 + t * (y1 - y0);
 }
 
+// The record interval that ends at a curve point: its first and last step, the stress at its
+// start, and the simulation's bond failures so far (to place the first failure in it).
+struct RecordInterval {
+  std::int64_t step0 = 0, step1 = 0;
+  double stress0 = 0;
+  const std::vector<BondFailure>* failures = nullptr;  // none: the point's own stress
+};
+
 struct CurveLandmarks {
   bool cracked = false;
   double crack_init_stress = 0;
   double peak_stress = 0, peak_x = 0, peak_speed = 0;  // peak_x: strain or shear displacement
 
-  // One curve point; true when it is a new peak (strictly above the previous one).
-  // crack_stress: the stress at the first failure if this point is the first to count one
-  // (stress_at_first_failure), read only then.
-  bool add(double x, double stress, std::int64_t failures, double speed, double crack_stress) {
+  // One curve point, at the end of `interval`; true when it is a new peak (strictly above the
+  // previous one). The first point to count a failure sets the crack initiation stress, at the
+  // failure's step within the interval (stress_at_first_failure).
+  bool add(double x, double stress, std::int64_t failures, double speed, const RecordInterval& interval) {
     if (!cracked && failures > 0) {
       cracked = true;
-      crack_init_stress = crack_stress;
+      crack_init_stress = interval.failures ? stress_at_first_failure(*interval.failures, interval.step0,
+                                                                      interval.stress0, interval.step1, stress)
+                                            : stress;
     }
     if (!(stress > peak_stress)) return false;
     peak_stress = stress;

@@ -243,10 +243,8 @@ DirectShearResult run_direct_shear(const MicroParams& p, const DirectShearSpec& 
     r.curve.push_back(pt);
     // The stress before the first record: that of the box at the start of shearing, taken as 0.
     const double before = r.curve.size() > 1 ? r.curve[r.curve.size() - 2].shear_stress : 0.0;
-    const double crack = marks.cracked ? pt.shear_stress
-                                       : stress_at_first_failure(sim.failures(), sim.step() - s.record_every, before,
-                                                                 sim.step(), pt.shear_stress);
-    marks.add(pt.displacement, pt.shear_stress, pt.failures.total(), control.speed(), crack);
+    const RecordInterval interval{sim.step() - s.record_every, sim.step(), before, &sim.failures()};
+    marks.add(pt.displacement, pt.shear_stress, pt.failures.total(), control.speed(), interval);
     const bool past_peak = marks.cracked && pt.displacement > marks.peak_x;
     if (past_peak && !st.peak_written && pt.shear_stress < kPostPeakShare * marks.peak_stress && context.snapshot) {
       snapshot({"peak", pt.displacement});

@@ -61,6 +61,18 @@ const schema::Schema<LabSettings>& lab_settings_schema() {
   return s;
 }
 
+std::string to_string(Loading loading) {
+  LabSettings s;
+  s.loading = loading;
+  return lab_settings_schema().text(s, "loading");
+}
+
+Loading parse_loading(std::string_view name, std::string_view where) {
+  LabSettings s;
+  lab_settings_schema().set_choice(s, "loading", name, where);
+  return s.loading;
+}
+
 void validate(const LabSettings& s, std::string_view where) {
   lab_settings_schema().validate(s, where);
   if (!(s.fast_utilisation < s.slow_utilisation))

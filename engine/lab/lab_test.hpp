@@ -56,6 +56,11 @@ struct LabSettings {
 const schema::Schema<LabSettings>& lab_settings_schema();
 void validate(const LabSettings& s, std::string_view where = "lab");
 
+// A loading control's name as lab.loading writes it ("fixed", "elastic_fast", ...), and the
+// control of a name (InputError naming `where` and the allowed names otherwise): the schema's.
+std::string to_string(Loading loading);
+Loading parse_loading(std::string_view name, std::string_view where);
+
 // Where a snapshot is taken: its label ("peak", "end", or "at_10pct" for the periodic ones of
 // RunContext::snapshot_every) and the test's abscissa there (shear displacement in m, or strain).
 struct SnapshotPoint {

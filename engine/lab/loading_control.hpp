@@ -53,8 +53,8 @@ class LoadingController {
   // After a curve point: the utilisation of the most loaded intact bond, the simulation's bond
   // failures so far, whether the stress has dropped past the peak (post_peak, see
   // kPostPeakShare), and the curve's tangent stiffness over the last calm_records points (NaN
-  // before there are that many; elastic_fast only, see tangent_over). Returns the speed for
-  // the next interval.
+  // before there are that many; read by elastic_fast and residual_fast, see tangent_over).
+  // Returns the speed for the next interval.
   double update(double utilisation, std::int64_t failures, bool post_peak = false,
                 double tangent = std::numeric_limits<double>::quiet_NaN());
 
@@ -70,7 +70,7 @@ class LoadingController {
     std::int64_t since_failure = 0;
     double speed = 0;
     bool held = false;  // adaptive_to_peak, elastic_fast: at the reference for good
-    double stiffest = 0;  // elastic_fast: the largest tangent so far
+    double stiffest = 0;  // elastic_fast, residual_fast: the largest tangent (residual_fast: before the peak)
   };
   State state() const { return {failures_, since_failure_, speed_, held_, stiffest_}; }
   void restore(const State& s) {
@@ -93,7 +93,7 @@ class LoadingController {
 };
 
 // The secant slope of a curve over its last `window` intervals (the tangent stiffness the
-// elastic_fast control reads), NaN while it has fewer points or no advance in x.
+// elastic_fast and residual_fast controls read), NaN while it has fewer points or no advance in x.
 template <class Curve, class X, class Y>
 double tangent_over(const Curve& curve, int window, X x, Y y) {
   const std::size_t w = static_cast<std::size_t>(window < 1 ? 1 : window);

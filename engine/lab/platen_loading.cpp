@@ -75,10 +75,8 @@ void run_platen_loading(Simulation& sim, const PlatenScene& scene, const LabSett
     out.curve.push_back(pt);
     if (context.progress) context.progress({pt.strain, pt.stress, pt.failures.total()});
     const double before = out.curve.size() > 1 ? out.curve[out.curve.size() - 2].stress : 0.0;  // 0: the start
-    const double crack = marks.cracked ? pt.stress
-                                       : stress_at_first_failure(sim.failures(), pt.step - s.record_every, before,
-                                                                 pt.step, pt.stress);
-    if (marks.add(pt.strain, pt.stress, pt.failures.total(), control.speed(), crack)) out.peak_force = force;
+    const RecordInterval interval{pt.step - s.record_every, pt.step, before, &sim.failures()};
+    if (marks.add(pt.strain, pt.stress, pt.failures.total(), control.speed(), interval)) out.peak_force = force;
     // Past the peak: the specimen is failing (a share of its bonds broke, not a few crushed at
     // a platen) and the stress has stayed below the stop share of the peak for two points.
     const bool failing = static_cast<double>(pt.failures.total()) >= kFailingShare * static_cast<double>(bonds);

@@ -34,12 +34,16 @@ TEST_CASE("the stress at the first failure is interpolated at its step between t
 
 TEST_CASE("landmarks: crack initiation from the first point that counts a failure, the peak strictly above") {
   CurveLandmarks m;
-  CHECK(m.add(0.001, 1.0e6, 0, 0.05, 1.0e6));
+  CHECK(m.add(0.001, 1.0e6, 0, 0.05, RecordInterval{800, 1000, 0.0, nullptr}));
   CHECK_FALSE(m.cracked);
-  CHECK(m.add(0.002, 1.8e6, 2, 0.05, 1.2e6));  // the first point with failures: its crack stress
+  // The first point with failures: the first one at a quarter of its interval, 1.0 + 0.25 x 0.8.
+  const std::vector<BondFailure> first = {failure_at(1050), failure_at(1190)};
+  CHECK(m.add(0.002, 1.8e6, 2, 0.05, RecordInterval{1000, 1200, 1.0e6, &first}));
   CHECK(m.cracked);
   CHECK(m.crack_init_stress == 1.2e6);
-  CHECK_FALSE(m.add(0.003, 1.8e6, 5, 0.4, 9.9e6));  // equal: not a new peak; crack stress ignored
+  // Equal: not a new peak; a later interval's failures do not move the crack initiation.
+  const std::vector<BondFailure> later = {failure_at(1050), failure_at(1190), failure_at(1300)};
+  CHECK_FALSE(m.add(0.003, 1.8e6, 5, 0.4, RecordInterval{1200, 1400, 9.9e6, &later}));
   CHECK(m.crack_init_stress == 1.2e6);
   CHECK(m.peak_stress == 1.8e6);
   CHECK(m.peak_x == 0.002);
