@@ -117,7 +117,7 @@ const std::string& fixed_loading() {
 }
 
 std::vector<std::string> outcomes_of_interest(const std::string& test) {
-  return lab::lab_test(test, "convergence").key_outcomes;
+  return lab::lab_test(test, "convergence").convergence_outcomes;
 }
 
 const Setting& KnobSummary::reference() const {
@@ -174,6 +174,21 @@ double default_reference(Knob knob, const std::vector<RunRecord>& runs) {
   for (const RunRecord& r : runs)
     if (fixed_values.empty() || is_fixed(r.loading)) lo = std::min(lo, r.value);
   return lo;
+}
+
+PairedError paired_error(const Setting& s, const Setting& ref, const std::string& outcome) {
+  const double r = ref.mean.at(outcome);
+  const double scale = std::fabs(r) > 0 ? std::fabs(r) : 1.0;
+  std::vector<double> diffs;
+  const auto& ref_seeds = ref.per_seed.at(outcome);
+  for (const auto& [seed, v] : s.per_seed.at(outcome))
+    if (auto it = ref_seeds.find(seed); it != ref_seeds.end()) diffs.push_back((v - it->second) / scale);
+  return {sd_of(diffs), static_cast<int>(diffs.size())};
+}
+
+double outcome_allowance(const Setting& ref, const std::string& outcome, double tolerance) {
+  const double se = ref.seeds >= 2 ? ref.rel_scatter.at(outcome) / std::sqrt(static_cast<double>(ref.seeds)) : 0.0;
+  return std::max(tolerance, se);
 }
 
 KnobSummary summarize(const std::string& test, Knob knob, const std::vector<RunRecord>& runs, std::optional<double> reference) {
@@ -266,15 +281,9 @@ KnobSummary summarize(const std::string& test, Knob knob, const std::vector<RunR
         first = false;
       }
     }
-    // Paired by seed.
-    const double scale = std::fabs(reference_setting.mean.at(s.worst)) > 0 ? std::fabs(reference_setting.mean.at(s.worst)) : 1.0;
-    std::vector<double> diffs;
-    for (const auto& [seed, v] : s.per_seed.at(s.worst)) {
-      const auto& ref_seeds = reference_setting.per_seed.at(s.worst);
-      if (auto it = ref_seeds.find(seed); it != ref_seeds.end()) diffs.push_back((v - it->second) / scale);
-    }
-    s.error_scatter = sd_of(diffs);
-    s.paired_seeds = static_cast<int>(diffs.size());
+    const PairedError p = paired_error(s, reference_setting, s.worst);
+    s.error_scatter = p.scatter;
+    s.paired_seeds = p.seeds;
   }
   return out;
 }
@@ -307,6 +316,20 @@ Choice choose(const KnobSummary& s, double tolerance, double max_value) {
   c.knob = s.knob;
   c.reference_value = ref.value;
   const Setting* best = ref.extrapolated ? nullptr : &ref;
+  // Each outcome within the tolerance, or within its seed standard error at the reference
+  // where that is larger (a difference the seeds cannot show is not one).
+  auto governing = [&](const Setting& st) {  // the outcome nearest its allowance
+    std::string worst = s.outcomes.front();
+    for (const std::string& o : s.outcomes)
+      if (st.rel_error.at(o) / outcome_allowance(ref, o, tolerance) >
+          st.rel_error.at(worst) / outcome_allowance(ref, worst, tolerance))
+        worst = o;
+    return worst;
+  };
+  auto inside = [&](const Setting& st) {
+    const std::string o = governing(st);
+    return st.rel_error.at(o) <= outcome_allowance(ref, o, tolerance);
+  };
   std::vector<std::string> rejected;
   bool capped = false;
   for (const Setting& cand : s.settings) {
@@ -320,10 +343,10 @@ Choice choose(const KnobSummary& s, double tolerance, double max_value) {
     bool ok = true;
     for (const Setting& between : s.settings)
       if (!between.extrapolated && between.loading == cand.loading && between.value >= lo && between.value <= hi &&
-          between.error > tolerance)
+          !inside(between))
         ok = false;
     if (!ok) {
-      if (cand.error <= tolerance)
+      if (inside(cand))
         rejected.push_back(num(cand.value) + label_of(cand) + " (" + pct(cand.error) +
                            ", but a setting nearer the reference is outside)");
       continue;
@@ -334,12 +357,14 @@ Choice choose(const KnobSummary& s, double tolerance, double max_value) {
   if (none_inside) best = &base;
   c.value = best->value;
   c.loading = best->loading;
-  c.error = best->error;
-  c.error_scatter = best->error_scatter;
-  c.seeds = best->paired_seeds;
+  c.worst = best->extrapolated ? best->worst : governing(*best);
+  c.error = best->rel_error.at(c.worst);
+  const PairedError paired = paired_error(*best, ref, c.worst);
+  c.error_scatter = paired.scatter;
+  c.seeds = paired.seeds;
+  c.allowance = outcome_allowance(ref, c.worst, tolerance);
   c.error_se = c.seeds >= 2 ? c.error_scatter / std::sqrt(static_cast<double>(c.seeds)) : 0.0;
-  c.resolved = best == &ref || (!none_inside && c.seeds >= 2 && c.error + 2 * c.error_se <= tolerance);
-  c.worst = best->worst;
+  c.resolved = best == &ref || (!none_inside && c.seeds >= 2 && c.error + 2 * c.error_se <= c.allowance);
   c.mean = best->mean;
   c.cost_ratio = best->particle_steps > 0 ? base.particle_steps / best->particle_steps : 1.0;
   c.time_ratio = best->run_time() > 0 ? base.run_time() / best->run_time() : 1.0;
@@ -361,15 +386,19 @@ Choice choose(const KnobSummary& s, double tolerance, double max_value) {
   }
   if (ref.extrapolated) why << "; the zero-rate limit is extrapolated per seed from the " << fixed_loading() << " rates";
   for (const Setting& other : s.settings)
-    if (other.error > tolerance) {
-      why << "; " << num(other.value) << label_of(other) << " is outside (" << pct(other.error) << " in " << other.worst
+    if (!other.extrapolated && !inside(other)) {
+      const std::string o = governing(other);
+      why << "; " << num(other.value) << label_of(other) << " is outside (" << pct(other.rel_error.at(o)) << " in " << o
           << ")";
       break;
     }
+  for (const std::string& o : s.outcomes)
+    if (outcome_allowance(ref, o, tolerance) > tolerance)
+      why << "; " << o << " allowed its seed standard error " << pct(outcome_allowance(ref, o, tolerance));
   for (const std::string& r : rejected) why << "; not " << r;
   if (capped) why << "; values above " << num(max_value) << " not considered (stability cap)";
   if (!c.resolved && !none_inside)
-    why << "; NOT RESOLVED: error + 2 standard errors = " << pct(c.error + 2 * c.error_se) << " > " << pct(tolerance)
+    why << "; NOT RESOLVED: error + 2 standard errors = " << pct(c.error + 2 * c.error_se) << " > " << pct(c.allowance)
         << " with " << c.seeds << " seeds; run more seeds before trusting this choice";
   if (none_inside) why << "; NOT RESOLVED: outside the tolerance; run slower rates";
   c.why = why.str();
@@ -429,7 +458,8 @@ nlohmann::json to_json(const ChosenSettings& c) {
     knobs[to_string(k.knob)] = {{"value", k.value},         {"reference", k.reference_value},
                                 {"loading", k.loading},
                                 {"error", k.error},         {"error_scatter", k.error_scatter},
-                                {"error_se", k.error_se},   {"seeds", k.seeds},
+                                {"error_se", k.error_se},   {"allowance", k.allowance},
+                                {"seeds", k.seeds},
                                 {"resolved", k.resolved},
                                 {"worst_outcome", k.worst}, {"cost_ratio", k.cost_ratio},
                                 {"time_ratio", k.time_ratio}, {"why", k.why}};

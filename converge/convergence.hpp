@@ -116,8 +116,10 @@ struct CostError {
 };
 std::vector<std::size_t> pareto_front(const std::vector<CostError>& points);
 
-// The cheapest setting of one knob inside the tolerance. A value qualifies when it and every
-// value of its loading control between it and the reference have error <= tolerance (so a lucky
+// The cheapest setting of one knob inside the tolerance. A setting is inside when each outcome of
+// interest has a relative error within the tolerance, or within that outcome's seed standard
+// error at the reference where that is larger (outcome_allowance). A value qualifies when it and
+// every value of its loading control between it and the reference are inside (so a lucky
 // fast setting beyond a failing slower one is not taken); among those the one with the fewest
 // particle-steps wins, whatever its control (for the loading rate: the fastest). A reference
 // that was run always qualifies; when the zero-rate limit is the reference and nothing is
@@ -134,7 +136,10 @@ struct Choice {
   double error_se = 0;
   int seeds = 0;
   bool resolved = true;
+  // The outcome nearest its allowance, and that allowance: the tolerance, or the outcome's seed
+  // standard error at the reference where that is larger (sd / sqrt(seeds) of the reference).
   std::string worst;
+  double allowance = 0;
   // cost_reference() particle-steps / chosen particle-steps, and the same for the run time
   // (Setting::run_time: CPU s, else wall).
   double cost_ratio = 1;
@@ -145,6 +150,16 @@ struct Choice {
 // max_value: candidates above it are not taken (the time-step cap below); the reference is
 // taken regardless.
 Choice choose(const KnobSummary& s, double tolerance, double max_value = std::numeric_limits<double>::infinity());
+
+// The paired seed scatter of a setting's relative error in one outcome against the reference
+// (sd over shared seeds of (x_seed - x_ref,seed) / |mean_ref|), and the number of shared seeds.
+struct PairedError {
+  double scatter = 0;
+  int seeds = 0;
+};
+PairedError paired_error(const Setting& s, const Setting& ref, const std::string& outcome);
+// What choose allows an outcome: max(tolerance, the reference's seed standard error of it).
+double outcome_allowance(const Setting& ref, const std::string& outcome, double tolerance);
 
 // The largest time-step factor choose_settings takes, whatever its error: the stability map of
 // docs/speed-accuracy.md has the lab's bonded packing with local damping 0.7 fail at f = 0.82

@@ -96,6 +96,8 @@ LabTestType brazilian_lab_test() {
         return r;
       });
   t.key_outcomes = {"tensile"};
+  // Not the crack initiation: its seed scatter is 12-17 % of it (docs/speed-accuracy.md 9a).
+  t.convergence_outcomes = {"tensile"};
   t.small_spec = {{"diameter", 0.025}};
   return t;
 }

@@ -52,6 +52,7 @@ ConvergedSettings converged_settings_from_json(const nlohmann::json& j, const st
       if (!k.at("resolved").is_boolean()) throw InputError(where + ".resolved: must be true or false");
       knob.resolved = k.at("resolved").get<bool>();
       knob.error_se = k.contains("error_se") ? number_at(k, "error_se", where) : 0.0;
+      knob.allowance = k.contains("allowance") ? number_at(k, "allowance", where) : 0.0;
     }
     c.knobs.emplace_back(name, knob);
   }
@@ -106,7 +107,8 @@ std::vector<std::string> apply_converged_settings(const ConvergedSettings& c, do
                          " at " + format_number(k.cost_ratio, 3) + "x fewer particle-steps" +
                          (k.reference == 0 ? " than the slowest fixed rate" : "") +
                          (k.resolved == false ? "; not resolved: " + pct(k.error) + " + 2 standard errors = " +
-                                                    pct(k.error + 2 * k.error_se) + " > " + pct(c.tolerance) +
+                                                    pct(k.error + 2 * k.error_se) + " > " +
+                                                    pct(std::max(c.tolerance, k.allowance)) +
                                                     ", more seeds needed"
                                               : "");
     return std::string();

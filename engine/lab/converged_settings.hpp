@@ -32,6 +32,9 @@ struct ConvergedKnob {
   // written before this field existed say nothing.
   std::optional<bool> resolved;
   double error_se = 0;
+  // What the error was held to: the tolerance, or the outcome's seed standard error where larger
+  // (0 in files written before this field: the tolerance).
+  double allowance = 0;
 };
 
 struct ConvergedSettings {

@@ -372,8 +372,16 @@ LabTestType direct_shear_lab_test() {
         return to_lab_result(run_direct_shear(p, spec, lab, seed, c));
       });
   t.key_outcomes = {"peak_stress"};
-  // The paper's box scaled by ~0.27.
-  t.small_spec = {{"width", 0.06}, {"height", 0.036}, {"joint_length", 0.0082}, {"residual_window", 0.0011}};
+  // The failures on either side of the bridges: what Figs. 7-9 count.
+  t.convergence_outcomes = {"peak_stress", "crack_init_stress", "residual_stress", "failures_tension_side",
+                            "failures_compression_side"};
+  // The paper's box scaled by ~0.27. The residual is read at the end of the travel (3 mm), not
+  // where a stable window ends the run: that place depends on the loading control studied.
+  t.small_spec = {{"width", 0.06},
+                  {"height", 0.036},
+                  {"joint_length", 0.0082},
+                  {"residual_window", 0.0011},
+                  {"residual_at", 0.003}};
   // The residual stage must fit in the largest shear displacement the lab allows.
   t.check = [check = t.check](const MicroParams& p, const nlohmann::json& spec, const LabSettings& lab,
                               const std::string& where) {

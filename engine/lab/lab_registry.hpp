@@ -42,9 +42,12 @@ struct LabTestType {
   std::string description;  // one line
   Abscissa abscissa;        // the series' x
   std::vector<std::string> outcomes;  // the outcome names it reports
-  // The outcomes it exists for: what convergence studies measure the error of (ucs: E, nu, ucs;
+  // The outcomes it exists for, shown first wherever runs are listed (ucs: E, nu, ucs;
   // brazilian: tensile; direct_shear: peak_stress).
   std::vector<std::string> key_outcomes;
+  // What convergence studies measure the error of (docs/speed-accuracy.md): the key outcomes
+  // and the landmarks a loading control could move, where the seeds resolve them.
+  std::vector<std::string> convergence_outcomes;
   // A small, cheap specimen of the test (fields given over the spec's defaults): what the
   // convergence studies run (docs/speed-accuracy.md), some 500-2000 particles at d_mean = 1 mm.
   nlohmann::json small_spec = nlohmann::json::object();

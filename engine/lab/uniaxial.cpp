@@ -153,6 +153,7 @@ LabTestType ucs_lab_test() {
         return r;
       });
   t.key_outcomes = {"E", "nu", "ucs"};
+  t.convergence_outcomes = {"E", "nu", "ucs", "crack_init_stress"};
   t.small_spec = {{"width", 0.025}, {"height", 0.05}};
   return t;
 }

@@ -94,20 +94,25 @@ TEST_CASE("default references: smallest time step, lowest damping, finest resolu
   CHECK(default_reference(Knob::resolution, dm) == 0.0007);
 }
 
-TEST_CASE("UCS error is the largest over E, nu and UCS, and names that outcome") {
+TEST_CASE("UCS error is the largest over E, nu, UCS and crack initiation, and names that outcome") {
   std::vector<RunRecord> rs = {
-      run(Knob::dt_factor, 0.1, 1, {{"E", 4.0e8}, {"nu", 0.20}, {"ucs", 2.0e6}}, 10),
-      run(Knob::dt_factor, 0.4, 1, {{"E", 4.1e8}, {"nu", 0.23}, {"ucs", 2.02e6}}, 2.5),
+      run(Knob::dt_factor, 0.1, 1, {{"E", 4.0e8}, {"nu", 0.20}, {"ucs", 2.0e6}, {"crack_init_stress", 1.0e6}}, 10),
+      run(Knob::dt_factor, 0.4, 1, {{"E", 4.1e8}, {"nu", 0.23}, {"ucs", 2.02e6}, {"crack_init_stress", 1.04e6}}, 2.5),
   };
   const KnobSummary s = summarize("ucs", Knob::dt_factor, rs);
   const Setting& st = s.settings[1];
   CHECK(st.rel_error.at("E") == Approx(0.025));
   CHECK(st.rel_error.at("ucs") == Approx(0.01));
   CHECK(st.rel_error.at("nu") == Approx(0.15));
+  CHECK(st.rel_error.at("crack_init_stress") == Approx(0.04));
   CHECK(st.error == Approx(0.15));
   CHECK(st.worst == "nu");
+  // The crack initiation counts: worse than nu, it is the error.
+  std::vector<RunRecord> cracked = rs;
+  cracked[1].outcomes["crack_init_stress"] = 1.2e6;
+  CHECK(summarize("ucs", Knob::dt_factor, cracked).settings[1].worst == "crack_init_stress");
   // A run without an outcome of interest is refused, naming it.
-  rs.push_back(run(Knob::dt_factor, 0.2, 1, {{"E", 4e8}, {"ucs", 2e6}}, 5));
+  rs.push_back(run(Knob::dt_factor, 0.2, 1, {{"E", 4e8}, {"ucs", 2e6}, {"crack_init_stress", 1e6}}, 5));
   CHECK_THROWS_WITH(summarize("ucs", Knob::dt_factor, rs), Catch::Contains("'nu'"));
 }
 
@@ -217,14 +222,16 @@ TEST_CASE("chosen settings: per-knob choices, lab defaults for knobs without dat
 TEST_CASE("a summary table prints each outcome in its catalogue unit: E in GPa, strengths in MPa, nu plain") {
   std::vector<RunRecord> rs;
   for (double v : {0.05, 0.1})
-    rs.push_back(run(Knob::loading_speed, v, 1, {{"E", 2.8e8 * (1 + v)}, {"nu", 0.3}, {"ucs", 2.16e6}}, 1e6 / v, 1 / v));
+    rs.push_back(run(Knob::loading_speed, v, 1,
+                     {{"E", 2.8e8 * (1 + v)}, {"nu", 0.3}, {"ucs", 2.16e6}, {"crack_init_stress", 1.1e6}}, 1e6 / v, 1 / v));
   const std::string table = format_summary(summarize("ucs", Knob::loading_speed, rs));
   CAPTURE(table);
   CHECK_THAT(table, Catch::Contains("E GPa") && Catch::Contains("ucs MPa") && Catch::Contains(" nu "));
   CHECK_THAT(table, Catch::Contains("0.294+-0") && Catch::Contains("2.16+-0") && Catch::Contains("0.3+-0"));
+  CHECK_THAT(table, Catch::Contains("crack_init_stress MPa") && Catch::Contains("1.1+-0"));
 }
 
-TEST_CASE("knob names parse and print; unknown ones are refused; a test's outcomes of interest are its key outcomes") {
+TEST_CASE("knob names parse and print; unknown ones are refused; a test's outcomes of interest are its convergence outcomes") {
   for (Knob k : all_knobs()) CHECK(parse_knob(to_string(k)) == k);
   CHECK_THROWS_WITH(parse_knob("speed"), Catch::Contains("loading_speed"));
   CHECK(to_string(Knob::local_damping) == "local_damping");  // the lab setting's own name
@@ -234,19 +241,23 @@ TEST_CASE("knob names parse and print; unknown ones are refused; a test's outcom
   CHECK(knob_label(Knob::loading_speed) == "loading speed (m/s)");
   CHECK_THROWS_WITH(parse_knob("loading_rate"), Catch::Contains("is now 'loading_speed'"));
   CHECK_THROWS_WITH(parse_knob("loading_rate", "--knob"), Catch::StartsWith("--knob 'loading_rate'"));
-  CHECK(outcomes_of_interest("ucs") == std::vector<std::string>{"E", "nu", "ucs"});
+  CHECK(outcomes_of_interest("ucs") == std::vector<std::string>{"E", "nu", "ucs", "crack_init_stress"});
   CHECK(outcomes_of_interest("brazilian") == std::vector<std::string>{"tensile"});
+  CHECK(outcomes_of_interest("direct_shear") ==
+        std::vector<std::string>{"peak_stress", "crack_init_stress", "residual_stress", "failures_tension_side",
+                                 "failures_compression_side"});
   CHECK_THROWS_AS(outcomes_of_interest("triaxial"), dem::InputError);
 }
 
 namespace {
 
-// Per seed an exact line in the speed: tensile = a_seed (1 + 2 v) MPa, a_seed = 1.0, 1.1, 1.2;
-// at 0.0125, 0.025, 0.05 m/s, plus 0.4 m/s off the line (+50 %), which the limit must ignore.
-std::vector<RunRecord> linear_rate_runs() {
+// Per seed an exact line in the speed: tensile = a_seed (1 + 2 v) MPa, a_seed = 1.0, 1.1, 1.2
+// (spread 0.1 MPa); at 0.0125, 0.025, 0.05 m/s, plus 0.4 m/s off the line (+50 %), which the
+// limit must ignore.
+std::vector<RunRecord> linear_rate_runs(double spread = 0.1e6) {
   std::vector<RunRecord> rs;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-    const double a = 1.0e6 + 0.1e6 * static_cast<double>(seed - 1);
+    const double a = 1.0e6 + spread * static_cast<double>(seed - 1);
     for (double v : {0.0125, 0.025, 0.05}) rs.push_back(run(Knob::loading_speed, v, seed, {{"tensile", a * (1 + 2 * v)}}, 1e6 / v));
     rs.push_back(run(Knob::loading_speed, 0.4, seed, {{"tensile", a * 1.5}}, 1e6 / 0.4));
   }
@@ -297,12 +308,14 @@ TEST_CASE("the zero-rate limit uses the slowest three speeds only, and a seed ne
 namespace {
 
 // A study of two controls: fixed at 0.0125..0.05 (exact lines as above) and elastic_fast at
-// 0.025 and 0.05, each with the error and cost given (errors against the zero-rate limit).
-KnobSummary two_controls(double ef_error_025, double ef_error_05) {
-  std::vector<RunRecord> rs = linear_rate_runs();
+// 0.025 and 0.05, each with the error and cost given (errors against the zero-rate limit). The
+// packings scatter by `spread`: by default 1 % of the strength, a seed standard error (0.5 %)
+// under the 2 % tolerance.
+KnobSummary two_controls(double ef_error_025, double ef_error_05, double spread = 0.01e6) {
+  std::vector<RunRecord> rs = linear_rate_runs(spread);
   std::erase_if(rs, [](const RunRecord& r) { return r.value == 0.4; });
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-    const double a = 1.0e6 + 0.1e6 * static_cast<double>(seed - 1);
+    const double a = 1.0e6 + spread * static_cast<double>(seed - 1);
     rs.push_back(run(Knob::loading_speed, 0.025, seed, {{"tensile", a * (1 + ef_error_025)}}, 0.5e6 / 0.025, 1.0,
                      "elastic_fast"));
     rs.push_back(run(Knob::loading_speed, 0.05, seed, {{"tensile", a * (1 + ef_error_05)}}, 0.5e6 / 0.05, 1.0,
@@ -389,4 +402,27 @@ TEST_CASE("choose --keep: knobs without data keep an earlier file's choice and i
   nlohmann::json other = earlier;
   other["test"] = "ucs";
   CHECK_THROWS_WITH(keep_unstudied_knobs(to_json(c), other, "old.json"), Catch::Contains("old.json") && Catch::Contains("brazilian"));
+}
+
+TEST_CASE("an outcome whose seed standard error exceeds the tolerance is held to that standard error") {
+  // Packings 1.0, 1.1, 1.2 MPa: sd 0.1 MPa about the limit's mean 1.1, a standard error over 3
+  // seeds of 0.1 / 1.1 / sqrt(3) = 5.25 %. elastic_fast 0.025 at 3 % and 0.05 at 4 % are then
+  // inside, although both exceed the 2 % tolerance; fixed 0.05 (10 %) stays outside.
+  const KnobSummary s = two_controls(0.03, 0.04, 0.1e6);
+  const double se = 0.1 / 1.1 / std::sqrt(3.0);
+  CHECK(outcome_allowance(s.reference(), "tensile", 0.02) == Approx(se));
+  CHECK(outcome_allowance(s.reference(), "tensile", 0.08) == Approx(0.08));  // the tolerance where larger
+  const Choice c = choose(s, 0.02);
+  CHECK(c.loading == "elastic_fast");
+  CHECK(c.value == 0.05);
+  CHECK(c.error == Approx(0.04));
+  CHECK(c.allowance == Approx(se));
+  CHECK_THAT(c.why, Catch::Contains("tensile allowed its seed standard error 5.25%"));
+  // Resolved against the allowance: 4 % + 2 x its paired standard error (0.2 %) < 5.25 %.
+  CHECK(c.resolved);
+  // At the tight spread the same errors are outside 2 %, and the slowest fixed rate is taken.
+  const Choice tight = choose(two_controls(0.03, 0.04), 0.02);
+  CHECK(tight.loading == "fixed");
+  CHECK_FALSE(tight.resolved);
+  CHECK(tight.allowance == Approx(0.02));
 }

@@ -1,5 +1,7 @@
 // The lab-test registry: every test is found by name, completes its spec from the schema
 // defaults, refuses bad specs naming the field, and checks a run before it starts.
+#include <algorithm>
+
 #include <catch2/catch.hpp>
 
 #include "common/errors.hpp"
@@ -15,6 +17,23 @@ TEST_CASE("the registry holds the uniaxial, Brazilian and direct shear tests by 
   CHECK(lab_test("direct_shear", "x").key_outcomes == std::vector<std::string>{"peak_stress"});
   CHECK_THROWS_WITH(lab_test("triaxial", "dem lab"),
                     Contains("dem lab: unknown lab test 'triaxial' (allowed: ucs, brazilian, direct_shear)"));
+}
+
+TEST_CASE("each test's convergence study measures its key outcomes and outcomes it reports, on a specimen it accepts") {
+  for (const std::string& name : lab_test_names()) {
+    INFO(name);
+    const LabTestType& t = lab_test(name, "x");
+    for (const std::string& o : t.key_outcomes)
+      CHECK(std::find(t.convergence_outcomes.begin(), t.convergence_outcomes.end(), o) != t.convergence_outcomes.end());
+    for (const std::string& o : t.convergence_outcomes)
+      CHECK(std::find(t.outcomes.begin(), t.outcomes.end(), o) != t.outcomes.end());
+    const nlohmann::json spec = t.complete_spec(t.small_spec, "x");
+    CHECK_NOTHROW(t.check(MicroParams{}, spec, LabSettings{}, "x"));
+  }
+  // The shear study reads the residual at a fixed place, whatever the loading control.
+  const LabTestType& shear = lab_test("direct_shear", "x");
+  CHECK(shear.complete_spec(shear.small_spec, "x")["residual_at"] == 0.003);
+  CHECK(LabSettings{}.max_strain * 0.06 >= 0.003);
 }
 
 TEST_CASE("a spec is completed from the schema defaults and keeps what is given") {
