@@ -347,8 +347,8 @@ Choice choose(const KnobSummary& s, double tolerance, double max_value) {
         ok = false;
     if (!ok) {
       if (inside(cand))
-        rejected.push_back(num(cand.value) + label_of(cand) + " (" + pct(cand.error) +
-                           ", but a setting nearer the reference is outside)");
+        rejected.push_back(num(cand.value) + label_of(cand) + " (" + pct(cand.rel_error.at(governing(cand))) + " in " +
+                           governing(cand) + ", but a setting nearer the reference is outside)");
       continue;
     }
     if (!best || cand.particle_steps < best->particle_steps) best = &cand;

@@ -352,7 +352,7 @@ TEST_CASE("loading controls are series of one study, measured against the fixed-
   CHECK(barred.value == 0.0125);
   CHECK_FALSE(barred.resolved);
   CHECK_THAT(barred.why, Catch::Contains("no setting is within 2.00% of the zero-rate limit") &&
-                             Catch::Contains("not 0.05 with elastic_fast loading"));
+                             Catch::Contains("not 0.05 with elastic_fast loading (1.50% in tensile, but a setting nearer"));
   // Within 3 %, fixed 0.0125 (2.5 %) and elastic_fast 0.025 (3 %) qualify, and 0.05 (1.5 %)
   // beyond it: the cheapest is elastic_fast 0.05.
   const Choice wide = choose(two_controls(0.03, 0.015), 0.031);
