@@ -30,18 +30,16 @@ namespace dem::calibrate {
 
 namespace {
 
-// The results database's scene of a registry test: "uniaxial" for "ucs", "brazilian".
-std::string scene_of(const std::string& test) { return lab::lab_test(test, "calibrate").scene; }
+// The test's token in a calibration run key. A key is a content hash of what its run depends on,
+// and a resumed calibration finds its stored runs by it; the ucs test's runs were keyed with its
+// former scene name "uniaxial" (schema versions 1 to 4), and keep that token so that every stored
+// evaluation stays found. Nothing shows it: the runs' scene is the test's name.
+std::string key_token(const std::string& test) { return test == "ucs" ? "uniaxial" : test; }
 
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-std::string format12(double v) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.12g", v);
-  return buffer;
-}
 
 
 // The parameters as they enter the keys: numbers to 12 significant digits, options by name.
@@ -49,7 +47,7 @@ nlohmann::json key_params(const lab::MicroParams& p) {
   nlohmann::json j = nlohmann::json::object();
   for (const auto& f : lab::micro_schema().fields()) {
     if (!f.written(p)) continue;  // keys stored before the field existed stay valid
-    j[f.name] = f.kind == schema::Kind::choice ? lab::micro_schema().text(p, f.name) : format12(f.get(p));
+    j[f.name] = f.kind == schema::Kind::choice ? lab::micro_schema().text(p, f.name) : format_number(f.get(p), 12);
   }
   return j;
 }
@@ -136,7 +134,7 @@ std::string Evaluator::run_key(const std::string& test, const lab::MicroParams& 
   lab.erase("ucs");
   lab.erase("brazilian");
   lab.update(identity["lab"][test]);
-  const nlohmann::json key = {{"model", model_.id},   {"scene", scene_of(test)}, {"sample", sample},
+  const nlohmann::json key = {{"model", model_.id},   {"scene", key_token(test)}, {"sample", sample},
                               {"lab", lab},           {"params", params},          {"seed", seed},
                               {"code_version", results_version()}};
   return dem::stable_hash(key.dump());
@@ -223,7 +221,7 @@ store::RunRequest Evaluator::request_of(const Task& task) const {
   request.campaign_id = campaign_id_;
   request.evaluation_id = task.evaluation_id;
   request.run_key = run_key(task.test, *task.params, task.seed);
-  request.scene = scene_of(task.test);
+  request.scene = task.test;
   request.params = lab::to_json(*task.params);
   request.alpha = test_spec(spec_, task.test).at("alpha").get<double>();  // percent
   request.seed = static_cast<std::int64_t>(task.seed);
@@ -317,7 +315,7 @@ void Evaluator::finish(Pending& pending, std::vector<Task>& tasks) {
     r.runs_reused += t.reused ? 1 : 0;
     if (!t.ok) {
       if (error.empty())
-        error = scene_of(t.test) + " seed " + std::to_string(t.seed) + ": " + t.error;
+        error = t.test + " seed " + std::to_string(t.seed) + ": " + t.error;
       continue;
     }
     for (Property p : kProperties)

@@ -6,13 +6,13 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "common/format.hpp"
+
 namespace dem::calibrate {
 
 double snap12(double v) {
   if (!std::isfinite(v) || v == 0) return v;
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.12g", v);
-  return std::strtod(buffer, nullptr);
+  return std::strtod(format_number(v, 12).c_str(), nullptr);
 }
 
 ParameterSpace::ParameterSpace(std::vector<FreeParameter> free, lab::MicroParams base)

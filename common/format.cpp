@@ -31,6 +31,10 @@ std::string format_percent(double fraction, int decimals) {
   return fmt::format("{:+.{}f}%", 100.0 * fraction, decimals);
 }
 
+std::string format_share(double fraction, int decimals) {
+  return fmt::format("{:.{}f}%", 100.0 * fraction, decimals);
+}
+
 std::string format_printf(const char* conversion, double v) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, conversion, v);

@@ -14,6 +14,9 @@ std::string format_quantity(double v, const std::string& unit, int significant =
 // Percent with a sign: 0.0213 -> "+2.13%".
 std::string format_percent(double fraction, int decimals = 2);
 
+// Percent without a sign: 0.0213 -> "2.13%" (a size: an error, a tolerance, a scatter).
+std::string format_share(double fraction, int decimals = 2);
+
 // One number through a printf conversion ("%+.2f", "%.4g"): for fixed-layout tables.
 std::string format_printf(const char* conversion, double v);
 

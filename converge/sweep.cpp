@@ -54,7 +54,7 @@ SweepReport run_sweep(store::ResultsDb& db, const SweepRequest& request, const R
     store::RunRequest& rq = job.request;
     rq.campaign_id = rep.campaign_id;
     rq.run_key = run_key(c, code_version);
-    rq.scene = lab::lab_test(c.spec.test, "converge").scene;
+    rq.scene = lab::lab_test(c.spec.test, "converge").name;
     rq.params = c.to_json();
     rq.seed = static_cast<std::int64_t>(c.seed);
     if (c.spec.spec.contains("alpha")) rq.alpha = c.spec.spec.at("alpha").get<double>();
@@ -121,7 +121,7 @@ std::vector<RunRecord> load_runs(const store::ResultsDb& db, const std::string& 
       "SELECT c.campaign_id, c.name, r.run_id, r.params_json, r.seed, r.wall_s, o.name, o.value "
       "FROM campaigns c JOIN runs r ON r.campaign_id = c.campaign_id JOIN outcomes o ON o.run_id = r.run_id "
       "WHERE c.kind = 'convergence' AND r.state = 'complete' AND r.scene = ?1 ORDER BY r.run_id, o.name",
-      {lab::lab_test(test, "converge").scene});
+      {lab::lab_test(test, "converge").name});
   std::vector<RunRecord> out;
   std::int64_t current = -1;
   for (const auto& row : q.rows) {

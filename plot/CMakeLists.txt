@@ -10,4 +10,4 @@ add_library(dem_plot STATIC
 )
 target_include_directories(dem_plot PUBLIC ${PROJECT_SOURCE_DIR})
 # Cairo is public: the headers expose cairo_t for drawing into custom layouts.
-target_link_libraries(dem_plot PUBLIC dem_flags PkgConfig::CAIRO)
+target_link_libraries(dem_plot PUBLIC dem_common dem_flags PkgConfig::CAIRO)

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "common/format.hpp"
 #include "plot/axis.hpp"
 #include "plot/clip.hpp"
 
@@ -23,11 +24,7 @@ bool same(const std::optional<Color>& a, const std::optional<Color>& b) {
   return a.has_value() == b.has_value() && (!a || same(*a, *b));
 }
 
-std::string short_number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
+std::string short_number(double v) { return format_number(v, 3); }
 
 // Everything the picture needs to know about its own layout.
 struct Geometry {

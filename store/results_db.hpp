@@ -99,7 +99,7 @@ struct Lease {
 
 class ResultsDb {
  public:
-  static constexpr int kSchemaVersion = 4;
+  static constexpr int kSchemaVersion = 5;
 
   // read_write: creates the file (and its parent directories) and the schema if missing,
   // migrates an older schema. read_only: the file must exist. Both refuse a newer schema.

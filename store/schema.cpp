@@ -369,6 +369,48 @@ void rename_knob(sqlite::Connection& c, const std::string& from, const std::stri
   }
 }
 
+// Version 5: a run's scene is its lab test's name, so the uniaxial test's runs are 'ucs', not
+// 'uniaxial'. A study run's key is recomputed with the recipe study/campaign.cpp's run_key() used
+// when this was written (the scene, a newline, the parameters as stored), where the stored key is
+// that recipe's; convergence keys hold the test's name already, and calibration keys keep their
+// token (calibrate/evaluator.cpp), so neither changes. lab_summary then selects the runs by the
+// outcomes it shows rather than by a list of scenes.
+constexpr std::string_view kLabSummaryV5 = R"sql(
+DROP VIEW lab_summary;
+-- One row per complete run that reports any of the Table 2 properties (uniaxial and Brazilian
+-- runs of calibrations, studies and convergence studies).
+CREATE VIEW lab_summary AS
+SELECT r.run_id, r.campaign_id, r.evaluation_id, r.scene, r.parameter_set, r.group_key, r.seed,
+  (SELECT value FROM outcomes o WHERE o.run_id = r.run_id AND o.name = 'E') AS E,
+  (SELECT value FROM outcomes o WHERE o.run_id = r.run_id AND o.name = 'nu') AS nu,
+  (SELECT value FROM outcomes o WHERE o.run_id = r.run_id AND o.name = 'ucs') AS ucs,
+  (SELECT value FROM outcomes o WHERE o.run_id = r.run_id AND o.name = 'tensile') AS tensile,
+  (SELECT value FROM outcomes o WHERE o.run_id = r.run_id AND o.name = 'crack_init_stress') AS crack_init_stress,
+  r.wall_s, r.particles
+FROM runs r
+WHERE r.state = 'complete'
+  AND EXISTS (SELECT 1 FROM outcomes o WHERE o.run_id = r.run_id AND o.name IN ('E', 'nu', 'ucs', 'tensile'));
+)sql";
+
+void rename_scene(sqlite::Connection& c, const std::string& from, const std::string& to) {
+  std::vector<std::pair<std::int64_t, std::string>> keys;
+  {
+    sqlite::Statement st = c.prepare(
+        "SELECT r.run_id, r.run_key, r.params_json FROM runs r JOIN campaigns c USING (campaign_id) "
+        "WHERE c.kind = 'sweep' AND r.scene = ?1");
+    st.bind(1, from);
+    while (st.step())
+      if (st.column_text(1) == stable_hash(from + "\n" + st.column_text(2)))
+        keys.emplace_back(st.column_int64(0), stable_hash(to + "\n" + st.column_text(2)));
+  }
+  for (const auto& [id, key] : keys) {
+    sqlite::Statement up = c.prepare("UPDATE runs SET run_key = ?2 WHERE run_id = ?1");
+    up.bind(1, id).bind(2, key).run();
+  }
+  sqlite::Statement up = c.prepare("UPDATE runs SET scene = ?2 WHERE scene = ?1");
+  up.bind(1, from).bind(2, to).run();
+}
+
 // Upgrades a database from schema version `from` to `from + 1`, inside the open transaction.
 void migrate(sqlite::Connection& c, int from) {
   switch (from) {
@@ -387,6 +429,10 @@ void migrate(sqlite::Connection& c, int from) {
     }
     case 2: rename_knob(c, "damping", "local_damping"); return;
     case 3: rename_knob(c, "loading_rate", "loading_speed"); return;
+    case 4:
+      rename_scene(c, "uniaxial", "ucs");
+      c.exec(kLabSummaryV5);
+      return;
     default:
       throw std::runtime_error("results database " + c.path() + " has schema version " + std::to_string(from) +
                                " and no migration to schema version " + std::to_string(from + 1) + " is known");

@@ -1,5 +1,5 @@
 #pragma once
-// The results database schema: the version 1 DDL, the migrations to the current version 3, and
+// The results database schema: the version 1 DDL, the migrations to the current version 5, and
 // the version check run on every open. The version lives in schema_info('schema_version').
 #include <string_view>
 
@@ -7,7 +7,7 @@
 
 namespace dem::store {
 
-inline constexpr int kCurrentSchemaVersion = 4;
+inline constexpr int kCurrentSchemaVersion = 5;
 
 // The DDL of schema version 1 (a new database starts from it and is migrated), for tests.
 std::string_view schema_v1_sql();

@@ -432,7 +432,7 @@ SweepPlan build_plan(const Campaign& campaign, const SweepRequest& request, cons
     run.setup = base;
     run.micro = params.micro;
     run.scale = plan.scale;
-    run.scene = test.scene;
+    run.scene = test.name;
     for (std::size_t k = 0; k < dims.size(); ++k) run.coordinates.emplace_back(dims[k].name, dims[k].values[idx[k]]);
     const std::string where = "run " + run.label();
     nlohmann::json spec = run.setup.spec;

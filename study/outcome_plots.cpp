@@ -30,7 +30,7 @@ Selection select_runs(const store::ResultsDb& db, const nlohmann::json& campaign
       {campaign});
   Selection out;
   for (const auto& row : q.rows) {
-    if (!lab::lab_test_of_scene(row[1].get<std::string>())) continue;
+    if (!lab::find_lab_test(row[1].get<std::string>())) continue;
     auto& runs = out[{row[0].get<std::string>(), row[1].get<std::string>(),
                       row[2].is_string() ? row[2].get<std::string>() : std::string()}];
     const std::int64_t id = row[3].get<std::int64_t>();
@@ -128,7 +128,7 @@ std::vector<std::string> write_outcome_plots(const store::ResultsDb& db, const s
   fs::create_directories(out_dir);
   for (const auto& [key, runs] : selection) {
     const auto& [name, scene, parameter_set] = key;
-    const lab::LabTestType& test = *lab::lab_test_of_scene(scene);
+    const lab::LabTestType& test = *lab::find_lab_test(scene);
     const std::string what = test.name + ", campaign " + name + ", parameter set " + parameter_set;
     std::vector<plot::Chart> panels;
     for (const std::string& outcome : test.key_outcomes) panels.push_back(outcome_chart(outcome, runs));

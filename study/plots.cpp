@@ -1,6 +1,8 @@
 #include "study/plots.hpp"
 #include "study/outcome_plots.hpp"
 
+#include "common/format.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -52,11 +54,7 @@ std::string short_name(const std::string& name) {
   return dot == std::string::npos ? name : name.substr(dot + 1);
 }
 
-std::string number_text(double a) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", a);
-  return buf;
-}
+std::string number_text(double a) { return format_number(a, 10); }
 
 struct Stat {
   double mean = 0, sd = 0;

@@ -23,9 +23,7 @@ std::string cell_text(const nlohmann::json& v) {
   if (v.is_number_float()) {
     const double d = v.get<double>();
     if (std::isnan(d)) return "nan";
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.6g", d);
-    return buf;
+    return format_number(d, 6);
   }
   return v.dump();
 }
@@ -402,7 +400,7 @@ std::string summary(const store::ResultsDb& db, const std::optional<std::string>
     out += "group_summary (mean (sample sd) over the seeds, per parameter set and swept values; kPa)\n" +
            shown(alpha, true);
   for (const std::string& scene : others) {
-    const lab::LabTestType* test = lab::lab_test_of_scene(scene);
+    const lab::LabTestType* test = lab::find_lab_test(scene);
     if (!test) continue;  // a scene no registered test stores: `study query` reads it
     if (!out.empty()) out += "\n";
     if (table != SummaryTable::groups)
@@ -427,7 +425,7 @@ namespace {
 std::string abscissa_column(const store::ResultsDb& db, std::int64_t run_id) {
   const std::string scene =
       db.query("SELECT scene FROM runs WHERE run_id = ?1", {run_id}).rows.at(0).at(0).get<std::string>();
-  const lab::LabTestType* test = lab::lab_test_of_scene(scene);
+  const lab::LabTestType* test = lab::find_lab_test(scene);
   return test ? test->abscissa.column() : "abscissa";
 }
 

@@ -77,7 +77,7 @@ BrazilianResult run_brazilian(const MicroParams& p, const BrazilianSpec& spec, c
 
 LabTestType brazilian_lab_test() {
   LabTestType t = make_lab_test<BrazilianSpec>(
-      "brazilian", "brazilian", "Brazilian disk test: tensile strength 2 F / (pi D L) (paper section 3.1, Table 2)",
+      "brazilian", "Brazilian disk test: tensile strength 2 F / (pi D L) (paper section 3.1, Table 2)",
       {"strain", ""}, {"tensile", "peak_force", "crack_init_stress", "peak_stress", "failures_total"}, brazilian_schema(),
       [](const BrazilianSpec& s, const std::string& where) {
         if (s.diameter < 10 * s.packing.sizes.d_mean)

@@ -358,7 +358,7 @@ LabResult to_lab_result(const DirectShearResult& d) {
 
 LabTestType direct_shear_lab_test() {
   LabTestType t = make_lab_test<DirectShearSpec>(
-      "direct_shear", "direct_shear",
+      "direct_shear",
       "direct shear of rock with echelon joints under constant normal stress (paper section 3.2, Figs 4-9)",
       {"shear_displacement", "m"},
       {"crack_init_stress", "peak_stress", "peak_displacement", "residual_stress", "failures_total",

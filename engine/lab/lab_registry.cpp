@@ -17,16 +17,15 @@ std::vector<std::string> lab_test_names() {
   return names;
 }
 
-const LabTestType& lab_test(std::string_view name, std::string_view where) {
+const LabTestType* find_lab_test(std::string_view name) {
   for (const auto& t : lab_tests())
-    if (t.name == name) return t;
-  throw_unknown(where, "lab test", name, lab_test_names());
+    if (t.name == name) return &t;
+  return nullptr;
 }
 
-const LabTestType* lab_test_of_scene(std::string_view scene) {
-  for (const auto& t : lab_tests())
-    if (t.scene == scene) return &t;
-  return nullptr;
+const LabTestType& lab_test(std::string_view name, std::string_view where) {
+  if (const LabTestType* t = find_lab_test(name)) return *t;
+  throw_unknown(where, "lab test", name, lab_test_names());
 }
 
 }  // namespace dem::lab

@@ -37,8 +37,7 @@ struct Abscissa {
 };
 
 struct LabTestType {
-  std::string name;         // "ucs", "brazilian", "direct_shear": the command-line and file name
-  std::string scene;        // the database's scene name ("uniaxial", "brazilian", "direct_shear")
+  std::string name;         // "ucs", "brazilian", "direct_shear": the command-line, file and database scene name
   std::string description;  // one line
   Abscissa abscissa;        // the series' x
   std::vector<std::string> outcomes;  // the outcome names it reports
@@ -74,15 +73,15 @@ const std::vector<LabTestType>& lab_tests();
 std::vector<std::string> lab_test_names();
 // The test, or InputError "<where>: unknown lab test '<name>' (allowed: ucs, brazilian, ...)".
 const LabTestType& lab_test(std::string_view name, std::string_view where);
-// The test whose runs the database stores under this scene name; nullptr for none.
-const LabTestType* lab_test_of_scene(std::string_view scene);
+// The test of this name (a run's scene in the database), or nullptr for none.
+const LabTestType* find_lab_test(std::string_view name);
 
 // Builds a registry entry from a typed spec with its schema:
 //   relations(spec, where): the checks across fields (geometry that must fit);
 //   scale(spec), alpha(spec): the specimen lengths and the weathering condition (fraction);
 //   run(micro, spec, lab, seed, context).
 template <class Spec>
-LabTestType make_lab_test(std::string name, std::string scene, std::string description, Abscissa abscissa,
+LabTestType make_lab_test(std::string name, std::string description, Abscissa abscissa,
                           std::vector<std::string> outcomes, const schema::Schema<Spec>& spec_schema,
                           std::function<void(const Spec&, const std::string&)> relations,
                           std::function<SpecimenScale(const Spec&)> scale, std::function<double(const Spec&)> alpha,
@@ -91,7 +90,6 @@ LabTestType make_lab_test(std::string name, std::string scene, std::string descr
                               run) {
   LabTestType t;
   t.name = std::move(name);
-  t.scene = std::move(scene);
   t.description = std::move(description);
   t.abscissa = std::move(abscissa);
   t.outcomes = std::move(outcomes);

@@ -132,7 +132,7 @@ UcsResult run_ucs(const MicroParams& p, const UcsSpec& spec, const LabSettings& 
 
 LabTestType ucs_lab_test() {
   LabTestType t = make_lab_test<UcsSpec>(
-      "ucs", "uniaxial", "uniaxial compression: E, nu and UCS (paper section 3.1, Table 2)", {"strain", ""},
+      "ucs", "uniaxial compression: E, nu and UCS (paper section 3.1, Table 2)", {"strain", ""},
       {"E", "nu", "ucs", "crack_init_stress", "peak_stress", "failures_total", "failures_tension_side",
        "failures_compression_side"},
       ucs_schema(), check_relations,

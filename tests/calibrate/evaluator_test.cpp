@@ -116,7 +116,7 @@ TEST_CASE("an exception in the model fails the evaluation with its reason and a 
   x[0] = 0.9;  // kn above 5e8
   const auto bad = ev.evaluate(x, "local");
   CHECK_FALSE(bad.ok);
-  CHECK_THAT(bad.error, Contains("uniaxial seed 2") && Contains("specimen collapsed"));
+  CHECK_THAT(bad.error, Contains("ucs seed 2") && Contains("specimen collapsed"));
   CHECK(std::isfinite(bad.objective));
   CHECK(bad.objective == failure_penalty({good.objective}, spec.targets));
   CHECK(bad.objective > good.objective);
@@ -125,7 +125,7 @@ TEST_CASE("an exception in the model fails the evaluation with its reason and a 
   REQUIRE(rows.size() == 2);
   CHECK(rows[1].state == "failed");
   CHECK(rows[1].objective == bad.objective);
-  CHECK_THAT(*rows[1].error, Contains("uniaxial seed 2"));
+  CHECK_THAT(*rows[1].error, Contains("ucs seed 2"));
   CHECK(count(db, "SELECT COUNT(*) FROM runs WHERE state = 'failed' AND error = 'specimen collapsed'") == 1);
   // the best point is still the successful one
   CHECK(ev.best() == 0);
@@ -177,7 +177,7 @@ TEST_CASE("the database holds each evaluation with its parameters, metrics and p
   CHECK(lab.rows[0][0] == "brazilian");
   CHECK(lab.rows[0][1] == 1);
   CHECK(lab.rows[0][3].get<double>() == r.per_seed[3][0]);
-  CHECK(lab.rows[3][0] == "uniaxial");
+  CHECK(lab.rows[3][0] == "ucs");
   CHECK(lab.rows[3][2].get<double>() == r.per_seed[0][0]);
   // the campaign spec carries the model and the code version
   const auto campaign = db.query("SELECT kind, spec_json FROM campaigns");

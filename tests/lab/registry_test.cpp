@@ -13,7 +13,9 @@ using Catch::Matchers::Contains;
 
 TEST_CASE("the registry holds the uniaxial, Brazilian and direct shear tests by name") {
   CHECK(lab_test_names() == std::vector<std::string>{"ucs", "brazilian", "direct_shear"});
-  CHECK(lab_test("ucs", "x").scene == "uniaxial");
+  REQUIRE(find_lab_test("ucs") != nullptr);
+  CHECK(find_lab_test("ucs")->name == "ucs");  // the database's scene is the test's name
+  CHECK(find_lab_test("uniaxial") == nullptr);
   CHECK(lab_test("direct_shear", "x").key_outcomes == std::vector<std::string>{"peak_stress"});
   CHECK_THROWS_WITH(lab_test("triaxial", "dem lab"),
                     Contains("dem lab: unknown lab test 'triaxial' (allowed: ucs, brazilian, direct_shear)"));

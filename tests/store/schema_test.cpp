@@ -14,15 +14,15 @@ using dem::store::Mode;
 using dem::store::ResultsDb;
 using store_test::TempDir;
 
-TEST_CASE("a new database gets schema version 4, WAL journal mode and every table and view of the schema", "[store]") {
+TEST_CASE("a new database gets schema version 5, WAL journal mode and every table and view of the schema", "[store]") {
   TempDir dir;
   const std::string path = dir.file();
   ResultsDb db(path);
-  CHECK(db.schema_version() == 4);
-  CHECK(ResultsDb::kSchemaVersion == 4);
+  CHECK(db.schema_version() == 5);
+  CHECK(ResultsDb::kSchemaVersion == 5);
   CHECK(db.path() == path);
   CHECK(store_test::raw_text(path, "PRAGMA journal_mode") == "wal");
-  CHECK(db.query("SELECT value FROM schema_info WHERE key = 'schema_version'").rows.at(0).at(0) == "4");
+  CHECK(db.query("SELECT value FROM schema_info WHERE key = 'schema_version'").rows.at(0).at(0) == "5");
   CHECK(store_test::count(db, "SELECT COUNT(*) FROM schema_info WHERE key = 'created_at'") == 1);
 
   std::set<std::string> names;
@@ -48,7 +48,7 @@ TEST_CASE("a reopened database keeps its campaigns and runs", "[store]") {
   CHECK(db.ensure_campaign("sweep", "weathering", {{"alpha", {0, 10}}}, "0.1.0") == campaign);
   CHECK(db.enqueue_run(store_test::direct_shear_request(campaign, "k1")) == run);
   ResultsDb reader(dir.file(), Mode::read_only);
-  CHECK(reader.schema_version() == 4);
+  CHECK(reader.schema_version() == 5);
   CHECK(reader.run_state("k1") == "queued");
 }
 
@@ -56,11 +56,11 @@ TEST_CASE("a database written by a newer schema version is refused with both ver
   TempDir dir;
   const std::string path = dir.file();
   { ResultsDb db(path); }
-  store_test::raw_exec(path, "UPDATE schema_info SET value = '5' WHERE key = 'schema_version'");
-  REQUIRE_THROWS_WITH(ResultsDb(path), Contains("schema version 5") && Contains("schema version 4"));
-  REQUIRE_THROWS_WITH(ResultsDb(path, Mode::read_only), Contains("schema version 5") && Contains("schema version 4"));
+  store_test::raw_exec(path, "UPDATE schema_info SET value = '6' WHERE key = 'schema_version'");
+  REQUIRE_THROWS_WITH(ResultsDb(path), Contains("schema version 6") && Contains("schema version 5"));
+  REQUIRE_THROWS_WITH(ResultsDb(path, Mode::read_only), Contains("schema version 6") && Contains("schema version 5"));
   // Refusing does not touch the stored version.
-  CHECK(store_test::raw_text(path, "SELECT value FROM schema_info WHERE key = 'schema_version'") == "5");
+  CHECK(store_test::raw_text(path, "SELECT value FROM schema_info WHERE key = 'schema_version'") == "6");
 }
 
 TEST_CASE("opening a missing file read-only fails naming the path and creates nothing", "[store]") {
@@ -75,7 +75,7 @@ TEST_CASE("opening read-write creates the missing parent directories of the data
   const std::string path = (dir.path() / "a" / "b" / "results.db").string();
   ResultsDb db(path);
   CHECK(std::filesystem::exists(path));
-  CHECK(db.schema_version() == 4);
+  CHECK(db.schema_version() == 5);
 }
 
 TEST_CASE("an SQLite file of something else is refused and left as it was", "[store]") {
@@ -126,7 +126,7 @@ TEST_CASE("a version 1 database migrates to the current version keeping every ru
                        "INSERT INTO events (run_id, idx, type) VALUES (1, 0, 'CST');"
                        "INSERT INTO artifacts VALUES (1, 'end.png', 'png', 'fields/end.png');");
   ResultsDb db(path);
-  CHECK(db.schema_version() == 4);
+  CHECK(db.schema_version() == 5);
   CHECK(store_test::count(db, "SELECT COUNT(*) FROM runs") == 2);
   CHECK(db.run_state("k1") == "complete");
   CHECK(db.run_state("k2") == "failed");

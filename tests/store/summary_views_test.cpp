@@ -61,7 +61,7 @@ TEST_CASE("run_summary and group_summary give per-run outcomes and mean and samp
   const auto failed = db.claim_run(store_test::direct_shear_request(campaign, "a10s3", 10, 3), 60);
   db.fail_run(failed, "blow-up");
   auto uniaxial = store_test::direct_shear_request(campaign, "uni", 10, 1);
-  uniaxial.scene = "uniaxial";
+  uniaxial.scene = "ucs";
   complete(db, uniaxial, {{"peak_stress", 9e9}});
 
   const auto runs = db.query("SELECT * FROM run_summary ORDER BY alpha, seed");
@@ -101,13 +101,14 @@ TEST_CASE("run_summary and group_summary give per-run outcomes and mean and samp
   CHECK(a20.at("cst_ratio_sd").is_null());
 }
 
-TEST_CASE("lab_summary pivots the outcomes of complete uniaxial and Brazilian runs only", "[store]") {
+TEST_CASE("lab_summary pivots the Table 2 outcomes of complete runs that report any of them, whatever their scene",
+          "[store]") {
   TempDir dir;
   ResultsDb db(dir.file());
   const auto campaign = db.ensure_campaign("calibration", "cal", {{"targets", {1, 2}}}, "0.1.0");
   const auto evaluation = db.begin_evaluation(campaign, 0, "e0", {{"kn", 1e9}}, {0.5});
   auto uniaxial = store_test::direct_shear_request(campaign, "u1", 0, 7);
-  uniaxial.scene = "uniaxial";
+  uniaxial.scene = "ucs";
   uniaxial.evaluation_id = evaluation;
   auto brazilian = uniaxial;
   brazilian.scene = "brazilian";
@@ -116,16 +117,24 @@ TEST_CASE("lab_summary pivots the outcomes of complete uniaxial and Brazilian ru
       complete(db, uniaxial, {{"E", 2.0e9}, {"nu", 0.25}, {"ucs", 5.0e6}, {"crack_init_stress", 2.0e6}}, 5, 2000);
   const auto b = complete(db, brazilian, {{"tensile", 0.6e6}}, 3, 1500);
   complete(db, store_test::direct_shear_request(campaign, "ds", 0, 7), {{"peak_stress", 1}});
+  // A scene no view names (a future triaxial test, say) is listed by what it reports.
+  auto triaxial = uniaxial;
+  triaxial.scene = "triaxial";
+  triaxial.run_key = "t1";
+  triaxial.evaluation_id.reset();
+  const auto t = complete(db, triaxial, {{"E", 3.0e9}, {"peak_stress", 9.0e6}}, 4, 1000);
 
   const auto lab = db.query("SELECT * FROM lab_summary ORDER BY run_id");
   CHECK(lab.columns == std::vector<std::string>{"run_id", "campaign_id", "evaluation_id", "scene", "parameter_set",
                                                 "group_key", "seed", "E", "nu", "ucs", "tensile", "crack_init_stress",
                                                 "wall_s", "particles"});
-  REQUIRE(lab.rows.size() == 2);
-  CHECK(lab.rows[0] == std::vector<nlohmann::json>{u, campaign, evaluation, "uniaxial", "p1", "alpha=0", 7, 2.0e9, 0.25,
+  REQUIRE(lab.rows.size() == 3);
+  CHECK(lab.rows[0] == std::vector<nlohmann::json>{u, campaign, evaluation, "ucs", "p1", "alpha=0", 7, 2.0e9, 0.25,
                                                    5.0e6, nullptr, 2.0e6, 5.0, 2000});
   CHECK(lab.rows[1] == std::vector<nlohmann::json>{b, campaign, evaluation, "brazilian", "p1", "alpha=0", 7, nullptr,
                                                    nullptr, nullptr, 0.6e6, nullptr, 3.0, 1500});
+  CHECK(lab.rows[2] == std::vector<nlohmann::json>{t, campaign, nullptr, "triaxial", "p1", "alpha=0", 7, 3.0e9, nullptr,
+                                                   nullptr, nullptr, nullptr, 4.0, 1000});
 }
 
 TEST_CASE("summaries keep apart what differs but the seed: two frictions, two parameter sets, two groups", "[store]") {

@@ -12,6 +12,7 @@
 #include <map>
 #include <thread>
 
+#include "common/stable_hash.hpp"
 #include "store/sqlite_handle.hpp"
 #include "study/campaign.hpp"
 #include "study/queries.hpp"
@@ -510,6 +511,70 @@ TEST_CASE("study summary of a test other than the direct shear: its key outcomes
                                               dem::study::SummaryTable::groups);
   CHECK_THAT(csv, Contains("campaign,scene,parameter_set,group_key,outcome,runs,mean,sd\n"));
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 17);
+}
+
+TEST_CASE("a version-4 database's uniaxial runs become ucs runs: a study finds them under their new keys, a "
+          "calibration run keeps its key, lab_summary lists both", "[study][sweep][migration]") {
+  TempDir dir;
+  const std::string path = dir.file("dem.sqlite");
+  const nlohmann::json campaign = nlohmann::json::parse(R"({
+    "name": "ucs-sweep", "test": "ucs", "spec": {"width": 0.01, "height": 0.02, "d_mean": 0.001},
+    "parameters": {}, "alpha": [0], "seeds": [1, 2]})");
+  const auto plan = make_plan({}, campaign);
+  REQUIRE(plan.runs.size() == 2);
+  int calls = 0;
+  const dem::study::LabRunner runner = [&calls](const dem::study::RunPlan& p, const dem::lab::RunContext&) {
+    ++calls;
+    dem::lab::LabResult r;
+    r.test = "ucs";
+    r.outcomes = {{"E", 2.8e8 + 1e6 * static_cast<double>(p.seed)}, {"ucs", 2.16e6}};
+    return r;
+  };
+  {
+    ResultsDb db(path);
+    REQUIRE(dem::study::run_sweep(db, open_campaign(db, plan), plan.runs, runner, options()).exit_code() == 0);
+    const auto cal = db.ensure_campaign("calibration", "cal", {{"targets", {1}}}, "test");
+    dem::store::RunRequest rq;
+    rq.campaign_id = cal;
+    rq.run_key = "calibration-key";
+    rq.scene = "ucs";
+    rq.params = {{"kn", 1e9}};
+    rq.seed = 7;
+    dem::store::RunResult result;
+    result.outcomes = {{"E", 3e8}};
+    REQUIRE(db.complete_run(db.claim_run(rq, 60), result));
+  }
+  // Written back as schema version 4 stored them: scene 'uniaxial', and the study's keys hashed
+  // over that scene name ("<scene>\n<parameters>").
+  {
+    using namespace dem::store::sqlite;
+    Connection c(path, OpenMode::read_write_create);
+    std::vector<std::pair<std::int64_t, std::string>> runs;
+    {
+      Statement st = c.prepare("SELECT r.run_id, r.params_json FROM runs r JOIN campaigns c USING (campaign_id) "
+                               "WHERE c.kind = 'sweep'");
+      while (st.step()) runs.emplace_back(st.column_int64(0), st.column_text(1));
+    }
+    REQUIRE(runs.size() == 2);
+    for (const auto& [id, params] : runs) {
+      Statement up = c.prepare("UPDATE runs SET run_key = ?2 WHERE run_id = ?1");
+      up.bind(1, id).bind(2, dem::stable_hash("uniaxial\n" + params)).run();
+    }
+    c.exec("UPDATE runs SET scene = 'uniaxial'; UPDATE schema_info SET value = '4' WHERE key = 'schema_version'");
+  }
+  ResultsDb db(path);
+  CHECK(db.schema_version() == 5);
+  CHECK(count(db, "SELECT COUNT(*) FROM runs WHERE scene = 'uniaxial'") == 0);
+  CHECK(count(db, "SELECT COUNT(*) FROM runs WHERE scene = 'ucs'") == 3);
+  CHECK(count(db, "SELECT COUNT(*) FROM runs WHERE run_key = 'calibration-key'") == 1);
+  for (const auto& run : plan.runs)
+    CHECK(count(db, "SELECT COUNT(*) FROM runs WHERE run_key = ?1", {run.run_key}) == 1);
+  CHECK(count(db, "SELECT COUNT(*) FROM lab_summary WHERE scene = 'ucs' AND E IS NOT NULL") == 3);
+  // The same sweep runs nothing: every run is found complete under the key it computes now.
+  calls = 0;
+  REQUIRE(dem::study::run_sweep(db, open_campaign(db, plan), plan.runs, runner, options()).exit_code() == 0);
+  CHECK(calls == 0);
+  CHECK(count(db, "SELECT COUNT(*) FROM runs") == 3);
 }
 
 TEST_CASE("progress of a uniaxial run goes in strain towards max_strain, not in displacement", "[study][sweep][progress]") {
