@@ -43,11 +43,7 @@ std::pair<std::string, double> display_of(const std::string& outcome) {
   return i ? std::pair{i->display_unit, i->display_scale} : std::pair{std::string(), 1.0};
 }
 
-std::string pct(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f%%", 100 * x);
-  return b;
-}
+std::string pct(double x) { return format_share(x); }
 
 bool is_fixed(const std::string& loading) { return loading == fixed_loading(); }
 
@@ -182,8 +178,14 @@ PairedError paired_error(const Setting& s, const Setting& ref, const std::string
   std::vector<double> diffs;
   const auto& ref_seeds = ref.per_seed.at(outcome);
   for (const auto& [seed, v] : s.per_seed.at(outcome))
-    if (auto it = ref_seeds.find(seed); it != ref_seeds.end()) diffs.push_back((v - it->second) / scale);
-  return {sd_of(diffs), static_cast<int>(diffs.size())};
+    if (auto it = ref_seeds.find(seed); it != ref_seeds.end()) diffs.push_back(v - it->second);
+  PairedError p;
+  p.seeds = static_cast<int>(diffs.size());
+  if (diffs.empty()) return p;
+  p.difference = mean_of(diffs);
+  p.mean = p.difference / scale;
+  p.scatter = sd_of(diffs) / scale;
+  return p;
 }
 
 double outcome_allowance(const Setting& ref, const std::string& outcome, double tolerance) {
@@ -281,9 +283,9 @@ KnobSummary summarize(const std::string& test, Knob knob, const std::vector<RunR
         first = false;
       }
     }
-    const PairedError p = paired_error(s, reference_setting, s.worst);
-    s.error_scatter = p.scatter;
-    s.paired_seeds = p.seeds;
+    for (const std::string& o : out.outcomes) s.paired[o] = paired_error(s, reference_setting, o);
+    s.error_scatter = s.paired.at(s.worst).scatter;
+    s.paired_seeds = s.paired.at(s.worst).seeds;
   }
   return out;
 }
@@ -359,7 +361,7 @@ Choice choose(const KnobSummary& s, double tolerance, double max_value) {
   c.loading = best->loading;
   c.worst = best->extrapolated ? best->worst : governing(*best);
   c.error = best->rel_error.at(c.worst);
-  const PairedError paired = paired_error(*best, ref, c.worst);
+  const PairedError& paired = best->paired.at(c.worst);
   c.error_scatter = paired.scatter;
   c.seeds = paired.seeds;
   c.allowance = outcome_allowance(ref, c.worst, tolerance);
@@ -534,7 +536,35 @@ std::string format_summary(const KnobSummary& s) {
                   st.extrapolated ? "  (reference, extrapolated)" : st.reference ? "  (reference)" : "");
     os << line;
   }
+  // The signed errors paired by seed: what a rate moves, with its standard error over the seeds.
+  os << "paired with the reference by seed (mean +- standard error of (x - x_ref) / |mean_ref|)\n";
+  std::snprintf(line, sizeof line, "%10s %-12s %5s", "value", "loading", "seeds");
+  os << line;
+  for (const std::string& o : s.outcomes) {
+    std::snprintf(line, sizeof line, " %18s", o.c_str());
+    os << line;
+  }
+  os << "\n";
+  for (const Setting& st : s.settings) {
+    if (st.reference) continue;
+    std::snprintf(line, sizeof line, "%10.4g %-12s %5d", st.value, st.loading.c_str(), st.paired_seeds);
+    os << line;
+    for (const std::string& o : s.outcomes) {
+      const PairedError& p = st.paired.at(o);
+      const std::string cell = format_percent(p.mean) + "+-" + format_share(p.se());
+      std::snprintf(line, sizeof line, " %18s", cell.c_str());
+      os << line;
+    }
+    os << "\n";
+  }
   return os.str();
+}
+
+static nlohmann::json paired_json(const std::map<std::string, PairedError>& paired) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [o, p] : paired)
+    j[o] = {{"difference", p.difference}, {"mean", p.mean}, {"se", p.se()}, {"scatter", p.scatter}, {"seeds", p.seeds}};
+  return j;
 }
 
 nlohmann::json to_json(const KnobSummary& s) {
@@ -550,6 +580,7 @@ nlohmann::json to_json(const KnobSummary& s) {
                         {"rel_scatter", st.rel_scatter},
                         {"error", st.error},
                         {"error_scatter", st.error_scatter},
+                        {"paired", paired_json(st.paired)},
                         {"worst", st.worst},
                         {"wall_s", st.wall_s},
                         {"run_s", st.run_time()},

@@ -4,6 +4,7 @@
 // local damping) from the defaults, over several packing seeds; each setting's error is measured
 // against the highest-fidelity setting (the reference), and the cheapest setting within a
 // tolerance is chosen.
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -53,6 +54,18 @@ struct RunRecord {
   double particle_steps = 0;  // particles * steps
 };
 
+// A setting's difference from the reference in one outcome, paired by seed (every setting runs
+// the same packings): d_seed = x_seed - x_ref,seed over the seeds both have. The packings' own
+// scatter is larger and mostly cancels in d.
+struct PairedError {
+  double difference = 0;  // mean of d (the outcome's SI unit; a count for failures)
+  double mean = 0;        // mean of d / |mean_ref|: the signed relative error
+  double scatter = 0;     // sample sd of d / |mean_ref| over the seeds (0 for fewer than two)
+  int seeds = 0;          // seeds shared with the reference
+  // Standard error of `mean` (0 for fewer than two seeds).
+  double se() const { return seeds >= 2 ? scatter / std::sqrt(static_cast<double>(seeds)) : 0.0; }
+};
+
 // One knob value of one loading control, over its seeds.
 struct Setting {
   double value = 0;
@@ -65,6 +78,7 @@ struct Setting {
   std::map<std::string, double> rel_error;      // outcomes of interest: |mean - mean_ref| / |mean_ref|
   std::map<std::string, double> rel_scatter;    // outcomes of interest: scatter / |mean_ref|
   std::map<std::string, std::map<std::uint64_t, double>> per_seed;  // outcomes of interest by seed
+  std::map<std::string, PairedError> paired;  // outcomes of interest: the difference from the reference
   double error = 0;          // largest rel_error over the outcomes of interest
   // Seed scatter of the error of that outcome (the chart's error bar): the sample sd over seeds
   // of (x_seed - x_ref,seed) / |mean_ref|, paired by seed since every setting runs the same
@@ -151,12 +165,6 @@ struct Choice {
 // taken regardless.
 Choice choose(const KnobSummary& s, double tolerance, double max_value = std::numeric_limits<double>::infinity());
 
-// The paired seed scatter of a setting's relative error in one outcome against the reference
-// (sd over shared seeds of (x_seed - x_ref,seed) / |mean_ref|), and the number of shared seeds.
-struct PairedError {
-  double scatter = 0;
-  int seeds = 0;
-};
 PairedError paired_error(const Setting& s, const Setting& ref, const std::string& outcome);
 // What choose allows an outcome: max(tolerance, the reference's seed standard error of it).
 double outcome_allowance(const Setting& ref, const std::string& outcome, double tolerance);

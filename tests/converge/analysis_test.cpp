@@ -70,6 +70,35 @@ TEST_CASE("seed mean, sample scatter and relative error against the slowest rate
   CHECK(mid.wall_s == Approx(1.0));
 }
 
+TEST_CASE("paired differences: the signed mean over shared seeds of x - x_ref, relative to the reference mean, "
+          "with its standard error, in the summary, its JSON and its table") {
+  // Reference (0.025 m/s) per seed 10, 12, 14 MPa (mean 12); at 0.1 m/s 11, 12.5, 15.5: the
+  // differences 1, 0.5, 1.5 MPa have mean 1 and sd 0.5, so +8.33 % with SE 0.5 / 12 / sqrt(3).
+  std::vector<RunRecord> rs;
+  const std::vector<double> ref = {10e6, 12e6, 14e6}, fast = {11e6, 12.5e6, 15.5e6};
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    rs.push_back(run(Knob::loading_speed, 0.025, seed, {{"tensile", ref[seed - 1]}}, 4e6));
+    rs.push_back(run(Knob::loading_speed, 0.1, seed, {{"tensile", fast[seed - 1]}}, 1e6));
+  }
+  // A fourth seed at the fast rate only: the reference has no value of it, so it is not paired.
+  rs.push_back(run(Knob::loading_speed, 0.1, 4, {{"tensile", 30e6}}, 1e6));
+  const KnobSummary s = summarize("brazilian", Knob::loading_speed, rs, 0.025);
+  const PairedError& p = s.settings.at(1).paired.at("tensile");
+  CHECK(p.seeds == 3);
+  CHECK(p.difference == Approx(1e6));
+  CHECK(p.mean == Approx(1.0 / 12));
+  CHECK(p.scatter == Approx(0.5 / 12));
+  CHECK(p.se() == Approx(0.5 / 12 / std::sqrt(3.0)));
+  CHECK(s.settings.at(0).paired.at("tensile").mean == 0.0);  // the reference against itself
+  const nlohmann::json j = to_json(s).at("settings").at(1).at("paired").at("tensile");
+  CHECK(j.at("mean").get<double>() == Approx(1.0 / 12));
+  CHECK(j.at("se").get<double>() == Approx(p.se()));
+  CHECK(j.at("difference").get<double>() == Approx(1e6));
+  const std::string table = format_summary(s);
+  CAPTURE(table);
+  CHECK_THAT(table, Catch::Contains("paired with the reference by seed") && Catch::Contains("+8.33%+-2.41%"));
+}
+
 TEST_CASE("a given reference replaces the default one; a reference without runs is refused") {
   const KnobSummary s = summarize("brazilian", Knob::loading_speed, rate_runs(), 0.1);
   CHECK(s.reference_value == 0.1);
