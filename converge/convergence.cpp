@@ -183,8 +183,10 @@ PairedError paired_error(const Setting& s, const Setting& ref, const std::string
   p.seeds = static_cast<int>(diffs.size());
   if (diffs.empty()) return p;
   p.difference = mean_of(diffs);
-  p.mean = p.difference / scale;
-  p.scatter = sd_of(diffs) / scale;
+  std::vector<double> relative;
+  for (double d : diffs) relative.push_back(d / scale);
+  p.mean = mean_of(relative);
+  p.scatter = sd_of(relative);
   return p;
 }
 
@@ -320,17 +322,17 @@ Choice choose(const KnobSummary& s, double tolerance, double max_value) {
   const Setting* best = ref.extrapolated ? nullptr : &ref;
   // Each outcome within the tolerance, or within its seed standard error at the reference
   // where that is larger (a difference the seeds cannot show is not one).
+  std::map<std::string, double> allowance;
+  for (const std::string& o : s.outcomes) allowance[o] = outcome_allowance(ref, o, tolerance);
   auto governing = [&](const Setting& st) {  // the outcome nearest its allowance
     std::string worst = s.outcomes.front();
     for (const std::string& o : s.outcomes)
-      if (st.rel_error.at(o) / outcome_allowance(ref, o, tolerance) >
-          st.rel_error.at(worst) / outcome_allowance(ref, worst, tolerance))
-        worst = o;
+      if (st.rel_error.at(o) / allowance.at(o) > st.rel_error.at(worst) / allowance.at(worst)) worst = o;
     return worst;
   };
   auto inside = [&](const Setting& st) {
     const std::string o = governing(st);
-    return st.rel_error.at(o) <= outcome_allowance(ref, o, tolerance);
+    return st.rel_error.at(o) <= allowance.at(o);
   };
   std::vector<std::string> rejected;
   bool capped = false;
@@ -364,8 +366,8 @@ Choice choose(const KnobSummary& s, double tolerance, double max_value) {
   const PairedError& paired = best->paired.at(c.worst);
   c.error_scatter = paired.scatter;
   c.seeds = paired.seeds;
-  c.allowance = outcome_allowance(ref, c.worst, tolerance);
-  c.error_se = c.seeds >= 2 ? c.error_scatter / std::sqrt(static_cast<double>(c.seeds)) : 0.0;
+  c.allowance = allowance.at(c.worst);
+  c.error_se = paired.se();
   c.resolved = best == &ref || (!none_inside && c.seeds >= 2 && c.error + 2 * c.error_se <= c.allowance);
   c.mean = best->mean;
   c.cost_ratio = best->particle_steps > 0 ? base.particle_steps / best->particle_steps : 1.0;
@@ -395,8 +397,7 @@ Choice choose(const KnobSummary& s, double tolerance, double max_value) {
       break;
     }
   for (const std::string& o : s.outcomes)
-    if (outcome_allowance(ref, o, tolerance) > tolerance)
-      why << "; " << o << " allowed its seed standard error " << pct(outcome_allowance(ref, o, tolerance));
+    if (allowance.at(o) > tolerance) why << "; " << o << " allowed its seed standard error " << pct(allowance.at(o));
   for (const std::string& r : rejected) why << "; not " << r;
   if (capped) why << "; values above " << num(max_value) << " not considered (stability cap)";
   if (!c.resolved && !none_inside)
