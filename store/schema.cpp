@@ -149,7 +149,7 @@ INSERT INTO schema_info (key, value) VALUES ('created_at', strftime('%Y-%m-%dT%H
 
 
 // The tables of schema version 2 that version 1 did not have, or has with other columns, and
-// every view. Shared by a new database and the migration from version 1.
+// every view of version 2 (lab_summary is version 5's). Shared by a new database and the migration from version 1.
 constexpr std::string_view kRunsV2 = R"sql(
 CREATE TABLE runs (
   run_id INTEGER PRIMARY KEY,
@@ -258,17 +258,7 @@ SELECT campaign_id, scene, parameter_set, group_key, name AS outcome, COUNT(valu
   CASE WHEN COUNT(value) > 1 THEN sqrt(SUM((value - m) * (value - m)) / (COUNT(value) - 1)) END AS sd
 FROM d GROUP BY campaign_id, scene, parameter_set, group_key, name;
 
--- One row per complete uniaxial or Brazilian run (virtual lab, calibration).
-CREATE VIEW lab_summary AS
-SELECT r.run_id, r.campaign_id, r.evaluation_id, r.scene, r.parameter_set, r.group_key, r.seed,
-  (SELECT value FROM outcomes o WHERE o.run_id = r.run_id AND o.name = 'E') AS E,
-  (SELECT value FROM outcomes o WHERE o.run_id = r.run_id AND o.name = 'nu') AS nu,
-  (SELECT value FROM outcomes o WHERE o.run_id = r.run_id AND o.name = 'ucs') AS ucs,
-  (SELECT value FROM outcomes o WHERE o.run_id = r.run_id AND o.name = 'tensile') AS tensile,
-  (SELECT value FROM outcomes o WHERE o.run_id = r.run_id AND o.name = 'crack_init_stress') AS crack_init_stress,
-  r.wall_s, r.particles
-FROM runs r
-WHERE r.state = 'complete' AND r.scene IN ('uniaxial', 'brazilian');
+-- lab_summary: created by the migration to version 5 (kLabSummaryV5), which every database passes.
 )sql";
 
 // Version 1 to 2: the runs table gains its claim owner, parameter set, group key and code
@@ -376,7 +366,7 @@ void rename_knob(sqlite::Connection& c, const std::string& from, const std::stri
 // token (calibrate/evaluator.cpp), so neither changes. lab_summary then selects the runs by the
 // outcomes it shows rather than by a list of scenes.
 constexpr std::string_view kLabSummaryV5 = R"sql(
-DROP VIEW lab_summary;
+DROP VIEW IF EXISTS lab_summary;
 -- One row per complete run that reports any of the Table 2 properties (uniaxial and Brazilian
 -- runs of calibrations, studies and convergence studies).
 CREATE VIEW lab_summary AS
