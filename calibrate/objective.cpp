@@ -4,22 +4,16 @@
 #include <cmath>
 #include <limits>
 
+#include "common/statistics.hpp"
+
 namespace dem::calibrate {
 
 double mean(const std::vector<double>& v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  double s = 0;
-  for (double x : v) s += x;
-  return s / static_cast<double>(v.size());
+  return v.empty() ? std::numeric_limits<double>::quiet_NaN() : seed_statistics(v).mean;
 }
 
 double sample_sd(const std::vector<double>& v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  if (v.size() == 1) return 0.0;
-  const double m = mean(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
+  return v.empty() ? std::numeric_limits<double>::quiet_NaN() : seed_statistics(v).sd;
 }
 
 PropertyArray relative_errors(const PropertyArray& dem, const std::array<Target, kPropertyCount>& targets) {

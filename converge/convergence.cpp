@@ -12,6 +12,7 @@
 
 #include "common/errors.hpp"
 #include "common/format.hpp"
+#include "common/statistics.hpp"
 #include "engine/lab/lab_test.hpp"
 #include "engine/lab/outcome_units.hpp"
 
@@ -23,19 +24,9 @@ std::string num(double v) { return format_number(v); }
 
 bool same_value(double a, double b) { return std::fabs(a - b) <= 1e-9 * std::max(std::fabs(a), std::fabs(b)); }
 
-double mean_of(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-}
-
-double sd_of(const std::vector<double>& v) {
-  if (v.size() < 2) return 0.0;
-  const double m = mean_of(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
+// Seed mean and sample sd, 0 for no values (and the sd for one).
+double mean_of(const std::vector<double>& v) { return seed_statistics(v).mean; }
+double sd_of(const std::vector<double>& v) { return seed_statistics(v).sd; }
 
 // An outcome's display unit and scale, from the outcome catalogue (plain for a name it lacks).
 std::pair<std::string, double> display_of(const std::string& outcome) {
@@ -112,8 +103,14 @@ const std::string& fixed_loading() {
   return name;
 }
 
-std::vector<std::string> outcomes_of_interest(const std::string& test) {
-  return lab::lab_test(test, "convergence").convergence_outcomes;
+std::vector<std::string> outcomes_of_interest(const std::string& test, const std::vector<std::string>& given,
+                                              const std::string& where) {
+  const lab::LabTestType& t = lab::lab_test(test, "convergence");
+  if (given.empty()) return t.convergence_outcomes;
+  for (const std::string& o : given)
+    if (std::find(t.outcomes.begin(), t.outcomes.end(), o) == t.outcomes.end())
+      throw_unknown(where, "outcome of the " + test + " test", o, t.outcomes);
+  return given;
 }
 
 const Setting& KnobSummary::reference() const {
@@ -195,11 +192,12 @@ double outcome_allowance(const Setting& ref, const std::string& outcome, double 
   return std::max(tolerance, se);
 }
 
-KnobSummary summarize(const std::string& test, Knob knob, const std::vector<RunRecord>& runs, std::optional<double> reference) {
+KnobSummary summarize(const std::string& test, Knob knob, const std::vector<RunRecord>& runs, std::optional<double> reference,
+                      const std::vector<std::string>& outcomes) {
   KnobSummary out;
   out.test = test;
   out.knob = knob;
-  out.outcomes = outcomes_of_interest(test);
+  out.outcomes = outcomes_of_interest(test, outcomes);
   if (runs.empty()) throw InputError("no convergence runs of " + test + " knob '" + to_string(knob) + "'");
   out.campaign_id = runs.front().campaign_id;
   const double ref = reference ? *reference : default_reference(knob, runs);

@@ -38,9 +38,10 @@ using lab::knob_names;
 using lab::parse_knob;
 using lab::to_string;
 
-// The outcomes whose error is measured: the test's key outcomes (UCS: E, nu, ucs; Brazilian:
-// tensile; direct shear: peak_stress).
-std::vector<std::string> outcomes_of_interest(const std::string& test);
+// The outcomes whose error is measured: the test's convergence outcomes (its registry entry), or
+// the given ones, each checked to be an outcome of the test (InputError naming `where`).
+std::vector<std::string> outcomes_of_interest(const std::string& test, const std::vector<std::string>& given = {},
+                                              const std::string& where = "--outcomes");
 
 // One finished run (as stored in the results database, or made by a test).
 struct RunRecord {
@@ -119,9 +120,9 @@ double default_reference(Knob knob, const std::vector<RunRecord>& runs);
 // Groups the runs (all of one knob) by value, averages over seeds and measures each setting's
 // error against the reference value (given, else default_reference). Throws InputError when the
 // reference has no runs (the zero-rate limit: fewer than two fixed speeds) or a run lacks an
-// outcome of interest.
+// outcome of interest. outcomes: those measured (outcomes_of_interest's default when empty).
 KnobSummary summarize(const std::string& test, Knob knob, const std::vector<RunRecord>& runs,
-                      std::optional<double> reference = {});
+                      std::optional<double> reference = {}, const std::vector<std::string>& outcomes = {});
 
 // Pareto front of (cost, error) points: indices of the points that no other point beats in
 // both (<= in both and < in one), by ascending cost. Equal points are both kept.

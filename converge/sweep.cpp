@@ -157,7 +157,8 @@ std::vector<RunRecord> load_runs(const store::ResultsDb& db, const std::string& 
 }
 
 std::vector<KnobSummary> summarize_test(const store::ResultsDb& db, const std::string& test,
-                                        const std::map<Knob, double>& references) {
+                                        const std::map<Knob, double>& references,
+                                        const std::vector<std::string>& outcomes) {
   const std::vector<RunRecord> runs = load_runs(db, test);
   std::vector<KnobSummary> out;
   for (Knob k : all_knobs()) {
@@ -167,7 +168,7 @@ std::vector<KnobSummary> summarize_test(const store::ResultsDb& db, const std::s
     for (const auto& [id, rs] : by_campaign) {
       std::optional<double> ref;
       if (auto it = references.find(k); it != references.end()) ref = it->second;
-      out.push_back(summarize(test, k, rs, ref));
+      out.push_back(summarize(test, k, rs, ref, outcomes));
     }
   }
   return out;

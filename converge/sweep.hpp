@@ -49,9 +49,11 @@ SweepReport run_sweep(store::ResultsDb& db, const SweepRequest& request, const R
 std::vector<RunRecord> load_runs(const store::ResultsDb& db, const std::string& test, std::optional<Knob> knob = {});
 
 // One summary per (knob, campaign) of the test, knobs in all_knobs() order. references:
-// the reference value of a knob (default: default_reference).
+// the reference value of a knob (default: default_reference); outcomes: those measured
+// (default: the test's convergence outcomes).
 std::vector<KnobSummary> summarize_test(const store::ResultsDb& db, const std::string& test,
-                                         const std::map<Knob, double>& references = {});
+                                         const std::map<Knob, double>& references = {},
+                                         const std::vector<std::string>& outcomes = {});
 
 // Per knob the summary of its latest campaign (highest id): what `choose` reads.
 std::vector<KnobSummary> latest_per_knob(const std::vector<KnobSummary>& summaries);

@@ -44,6 +44,7 @@ struct ConvergeOptions {
   double threshold = lab::kQuasiStaticInertialNumber;
   std::vector<std::string> sets;  // --set NAME=VALUE on the base
   std::vector<std::string> loadings;  // --loading: lab.loading names, each a series
+  std::vector<std::string> outcomes;  // --outcomes: measured in place of the test's convergence outcomes
   std::string keep;                   // choose --keep: earlier chosen file for knobs without data
   bool json = false, no_chart = false;
   // choose / chart
@@ -139,7 +140,8 @@ int run_study(const ConvergeOptions& o) {
     throw InputError("--loading: compares loading controls in a loading_speed study, not in a " + o.knob +
                      " study (use --set lab.loading=NAME for the base)");
 
-  // Refuse bad values and loading names before touching the DB.
+  // Refuse bad values, loading and outcome names before touching the DB.
+  converge::outcomes_of_interest(scene, o.outcomes);
   for (double v : req.values) converge::apply_knob(req.base, knob, v, 1);
   for (const std::string& l : req.loadings) converge::apply_knob(req.base, knob, req.values.front(), 1, l);
   store::ResultsDb db(o.db);
@@ -151,7 +153,7 @@ int run_study(const ConvergeOptions& o) {
                           &stop_requested());
   std::map<converge::Knob, double> refs;
   if (o.reference) refs[knob] = *o.reference;
-  const std::vector<converge::KnobSummary> all = converge::summarize_test(db, scene, refs);
+  const std::vector<converge::KnobSummary> all = converge::summarize_test(db, scene, refs, o.outcomes);
   const converge::KnobSummary* mine = nullptr;
   for (const auto& s : all)
     if (s.campaign_id == rep.campaign_id) mine = &s;
@@ -181,8 +183,10 @@ int run_study(const ConvergeOptions& o) {
 
 int run_choose(const ConvergeOptions& o) {
   const std::string& scene = o.scene;
+  converge::outcomes_of_interest(scene, o.outcomes);
   store::ResultsDb db(o.db, store::Mode::read_only);
-  const auto summaries = converge::latest_per_knob(converge::summarize_test(db, scene, parse_references(o.references)));
+  const auto summaries =
+      converge::latest_per_knob(converge::summarize_test(db, scene, parse_references(o.references), o.outcomes));
   if (summaries.empty())
     throw InputError("dem converge choose " + o.scene + ": no convergence runs of this scene in " + o.db +
                      " (run `dem converge " + o.scene + " --knob ... --values ...` first)");
@@ -210,8 +214,9 @@ int run_choose(const ConvergeOptions& o) {
 
 int run_chart(const ConvergeOptions& o) {
   const std::string& scene = o.scene;
+  converge::outcomes_of_interest(scene, o.outcomes);
   store::ResultsDb db(o.db, store::Mode::read_only);
-  const auto all = converge::summarize_test(db, scene, parse_references(o.references));
+  const auto all = converge::summarize_test(db, scene, parse_references(o.references), o.outcomes);
   if (all.empty()) throw InputError("dem converge chart " + o.scene + ": no convergence runs of this scene in " + o.db);
   for (const auto& s : all) std::printf("%s\n", converge::format_summary(s).c_str());
   for (const std::string& p : charts(all, o, scene)) std::printf("chart: %s\n", p.c_str());
@@ -309,7 +314,14 @@ std::function<int()> add_converge_command(CLI::App& app) {
     a->add_option("--tolerance", o->tolerance, "relative error tolerance")->capture_default_str();
     a->add_flag("--json", o->json, "print one JSON object");
   };
+  auto outcomes = [o](CLI::App* a) {
+    a->add_option("--outcomes", o->outcomes,
+                  "outcomes to measure the error of, in place of the test's convergence outcomes (any the test "
+                  "reports, e.g. failures_total)")
+        ->delimiter(',');
+  };
   common(cv);
+  outcomes(cv);
 
   auto* choose = cv->add_subcommand("choose", "cheapest settings within the tolerance, from the database; writes "
                                               "<out>/chosen-<test>.json");
@@ -320,12 +332,14 @@ std::function<int()> add_converge_command(CLI::App& app) {
   choose->add_option("--max-dt-factor", o->max_dt_factor, "largest time-step factor to choose (stability cap)")
       ->capture_default_str();
   common(choose);
+  outcomes(choose);
 
   auto* chart = cv->add_subcommand("chart", "redraw the convergence charts of a test from the database");
   chart->add_option("test", o->scene, join_names(lab::lab_test_names(), " | "))->required()->check(CLI::IsMember(lab::lab_test_names()));
   chart->add_option("--reference", o->references, "knob=value: reference of a knob (repeatable)");
   chart->add_option("--png", o->png, "path stem of the PNGs (default <out>/convergence-<test>)");
   common(chart);
+  outcomes(chart);
 
   auto* inertial = cv->add_subcommand("inertial", "loading-rate error of every scene against the inertial number "
                                                     "(chart <out>/convergence-inertial.png)");

@@ -6,6 +6,7 @@
 
 #include "converge/convergence.hpp"
 #include "common/errors.hpp"
+#include "engine/lab/lab_registry.hpp"
 
 using namespace dem::converge;
 
@@ -258,6 +259,30 @@ TEST_CASE("a summary table prints each outcome in its catalogue unit: E in GPa, 
   CHECK_THAT(table, Catch::Contains("E GPa") && Catch::Contains("ucs MPa") && Catch::Contains(" nu "));
   CHECK_THAT(table, Catch::Contains("0.294+-0") && Catch::Contains("2.16+-0") && Catch::Contains("0.3+-0"));
   CHECK_THAT(table, Catch::Contains("crack_init_stress MPa") && Catch::Contains("1.1+-0"));
+}
+
+TEST_CASE("given outcomes replace the convergence outcomes: each must be one the test reports") {
+  CHECK(outcomes_of_interest("ucs", {"failures_total", "ucs"}) == std::vector<std::string>{"failures_total", "ucs"});
+  CHECK(outcomes_of_interest("ucs") == dem::lab::lab_test("ucs", "x").convergence_outcomes);
+  CHECK_THROWS_AS(outcomes_of_interest("ucs", {"tensile"}), dem::InputError);
+  CHECK_THROWS_WITH(outcomes_of_interest("ucs", {"tensile"}),
+                    Catch::Contains("--outcomes") && Catch::Contains("'tensile'") && Catch::Contains("failures_total"));
+  // The failures rise by 10 % at the faster rate while UCS stays: measured only when asked for.
+  std::vector<RunRecord> rs;
+  for (std::uint64_t seed : {1, 2})
+    for (double v : {0.05, 0.1})
+      rs.push_back(run(Knob::loading_speed, v, seed,
+                       {{"E", 2.8e8}, {"nu", 0.3}, {"ucs", 2.16e6}, {"crack_init_stress", 1.1e6},
+                        {"failures_total", (v > 0.06 ? 110.0 : 100.0) * static_cast<double>(seed)}},
+                       1e6 / v, 1 / v));
+  const KnobSummary plain = summarize("ucs", Knob::loading_speed, rs, 0.05);
+  CHECK(plain.settings.at(1).error == 0.0);
+  CHECK(plain.settings.at(1).paired.count("failures_total") == 0);
+  const KnobSummary failures = summarize("ucs", Knob::loading_speed, rs, 0.05, {"ucs", "failures_total"});
+  CHECK(failures.outcomes == std::vector<std::string>{"ucs", "failures_total"});
+  CHECK(failures.settings.at(1).worst == "failures_total");
+  CHECK(failures.settings.at(1).error == Approx(0.10));
+  CHECK(failures.settings.at(1).paired.at("failures_total").difference == Approx(15.0));  // 10 and 20 more
 }
 
 TEST_CASE("knob names parse and print; unknown ones are refused; a test's outcomes of interest are its convergence outcomes") {
