@@ -85,18 +85,18 @@ std::map<converge::Knob, double> parse_references(const std::vector<std::string>
   return out;
 }
 
-// "ucs: error (max of E, nu, ucs) vs cost", from the registry (the specimen is the study's base:
-// the small default or what --set made it).
-std::string chart_title(const std::string& test) {
-  const std::vector<std::string>& key = lab::lab_test(test, "dem converge").key_outcomes;
-  return test + ": error (" + (key.size() > 1 ? "max of " : "") + join_names(key) + ") vs cost";
+// "ucs: error (max of E, nu, ucs, crack_init_stress) vs cost": the outcomes measured (the
+// specimen is the study's base: the small default or what --set made it).
+std::string chart_title(const std::string& test, const std::vector<std::string>& outcomes) {
+  const std::vector<std::string> measured = converge::outcomes_of_interest(test, outcomes);
+  return test + ": error (" + (measured.size() > 1 ? "max of " : "") + join_names(measured) + ") vs cost";
 }
 
 std::vector<std::string> charts(const std::vector<converge::KnobSummary>& all, const ConvergeOptions& o,
                                 const std::string& test) {
   const std::string stem =
       o.png.empty() ? (std::filesystem::path(o.out) / ("convergence-" + test)).string() : o.png;
-  return converge::write_convergence_charts(all, o.tolerance, chart_title(test), stem);
+  return converge::write_convergence_charts(all, o.tolerance, chart_title(test, o.outcomes), stem);
 }
 
 // --set NAME=VALUE on the base (engine/lab/set_assignment.hpp): a micro-parameter, lab.X, or
