@@ -79,10 +79,10 @@ plot::Chart error_vs_cost_chart(const std::vector<KnobSummary>& summaries, doubl
         const double e = std::max(st.error * 100, 1e-4);
         ser.x.push_back(t);
         ser.y.push_back(e);
-        ser.y_error.push_back(st.error_scatter * 100);
+        ser.y_error.push_back(st.error_scatter() * 100);
         points.push_back({t, e});
         y_lo = std::min(y_lo, e);
-        y_hi = std::max(y_hi, e + st.error_scatter * 100);
+        y_hi = std::max(y_hi, e + st.error_scatter() * 100);
       }
       c.series.push_back(std::move(ser));
     }
@@ -151,11 +151,11 @@ plot::Chart error_vs_inertial_chart(const std::vector<KnobSummary>& summaries, d
       const double I = st.mean.at("inertial_number"), e = std::max(100 * st.error, 1e-4);
       ser.x.push_back(I);
       ser.y.push_back(e);
-      ser.y_error.push_back(100 * st.error_scatter);
+      ser.y_error.push_back(100 * st.error_scatter());
       x_lo = std::min(x_lo, I);
       x_hi = std::max(x_hi, I);
       y_lo = std::min(y_lo, e);
-      y_hi = std::max(y_hi, e + 100 * st.error_scatter);
+      y_hi = std::max(y_hi, e + 100 * st.error_scatter());
     }
     c.series.push_back(std::move(ser));
   }

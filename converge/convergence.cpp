@@ -180,9 +180,10 @@ PairedError paired_error(const Setting& s, const Setting& ref, const std::string
   p.seeds = static_cast<int>(diffs.size());
   if (diffs.empty()) return p;
   p.difference = mean_of(diffs);
+  p.mean = p.difference / scale;
+  // Each difference divided before the sd, as the chosen files were first written, to the bit.
   std::vector<double> relative;
   for (double d : diffs) relative.push_back(d / scale);
-  p.mean = mean_of(relative);
   p.scatter = sd_of(relative);
   return p;
 }
@@ -284,8 +285,6 @@ KnobSummary summarize(const std::string& test, Knob knob, const std::vector<RunR
       }
     }
     for (const std::string& o : out.outcomes) s.paired[o] = paired_error(s, reference_setting, o);
-    s.error_scatter = s.paired.at(s.worst).scatter;
-    s.paired_seeds = s.paired.at(s.worst).seeds;
   }
   return out;
 }
@@ -530,7 +529,7 @@ std::string format_summary(const KnobSummary& s) {
     }
     const double inertial = st.mean.count("inertial_number") ? st.mean.at("inertial_number") : NAN;
     std::snprintf(line, sizeof line, " %9s %9s %8s %9.3g %11.3g %7.3g %9.2g%s\n", pct(st.error).c_str(),
-                  pct(st.error_scatter).c_str(), st.worst.c_str(), st.run_time(), st.particle_steps,
+                  pct(st.error_scatter()).c_str(), st.worst.c_str(), st.run_time(), st.particle_steps,
                   st.particle_steps > 0 ? base.particle_steps / st.particle_steps : NAN, inertial,
                   st.extrapolated ? "  (reference, extrapolated)" : st.reference ? "  (reference)" : "");
     os << line;
@@ -546,7 +545,7 @@ std::string format_summary(const KnobSummary& s) {
   os << "\n";
   for (const Setting& st : s.settings) {
     if (st.reference) continue;
-    std::snprintf(line, sizeof line, "%10.4g %-12s %5d", st.value, st.loading.c_str(), st.paired_seeds);
+    std::snprintf(line, sizeof line, "%10.4g %-12s %5d", st.value, st.loading.c_str(), st.paired_seeds());
     os << line;
     for (const std::string& o : s.outcomes) {
       const PairedError& p = st.paired.at(o);
@@ -578,7 +577,7 @@ nlohmann::json to_json(const KnobSummary& s) {
                         {"rel_error", st.rel_error},
                         {"rel_scatter", st.rel_scatter},
                         {"error", st.error},
-                        {"error_scatter", st.error_scatter},
+                        {"error_scatter", st.error_scatter()},
                         {"paired", paired_json(st.paired)},
                         {"worst", st.worst},
                         {"wall_s", st.wall_s},

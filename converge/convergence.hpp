@@ -81,15 +81,13 @@ struct Setting {
   std::map<std::string, std::map<std::uint64_t, double>> per_seed;  // outcomes of interest by seed
   std::map<std::string, PairedError> paired;  // outcomes of interest: the difference from the reference
   double error = 0;          // largest rel_error over the outcomes of interest
-  // Seed scatter of the error of that outcome (the chart's error bar): the sample sd over seeds
-  // of (x_seed - x_ref,seed) / |mean_ref|, paired by seed since every setting runs the same
-  // packings; 0 with fewer than two seeds shared with the reference. The packings' own scatter
-  // (rel_scatter) is larger and mostly cancels in the paired difference.
-  double error_scatter = 0;
-  int paired_seeds = 0;      // seeds shared with the reference (the n of error_scatter)
   std::string worst;         // the outcome giving `error`
   double wall_s = 0, particle_steps = 0;  // means over seeds
   bool reference = false;
+  // Seed scatter of the error of `worst` (the chart's error bar): its paired scatter, 0 with
+  // fewer than two seeds shared with the reference; and the number of those seeds.
+  double error_scatter() const { return paired.at(worst).scatter; }
+  int paired_seeds() const { return paired.at(worst).seeds; }
   // Mean CPU seconds of the runs (the cpu_s outcome), else the wall time: the chart's cost axis.
   double run_time() const {
     auto it = mean.find("cpu_s");

@@ -63,10 +63,10 @@ TEST_CASE("seed mean, sample scatter and relative error against the slowest rate
   CHECK(mid.error == Approx(0.05 / 1.01));
   CHECK(mid.rel_scatter.at("tensile") == Approx(std::sqrt(2.0) * 0.01 / 1.01));
   // Paired by seed: both seeds are 0.05 MPa above their reference run, so the error has no scatter...
-  CHECK(mid.error_scatter == Approx(0.0).margin(1e-12));
+  CHECK(mid.error_scatter() == Approx(0.0).margin(1e-12));
   // ...while at 0.4 m/s they are 0.30 and 0.32 above: sd 0.01414 / 1.01.
   CHECK(s.settings[2].error == Approx(0.31 / 1.01));
-  CHECK(s.settings[2].error_scatter == Approx(std::sqrt(2.0) * 0.01 / 1.01));
+  CHECK(s.settings[2].error_scatter() == Approx(std::sqrt(2.0) * 0.01 / 1.01));
   CHECK(mid.particle_steps == Approx(1e7));
   CHECK(mid.wall_s == Approx(1.0));
 }
@@ -336,8 +336,8 @@ TEST_CASE("with two fixed speeds or more the reference is the zero-rate limit, e
   const Setting& mid = s.settings[2];
   REQUIRE(mid.value == 0.025);
   CHECK(mid.error == Approx(0.05));
-  CHECK(mid.error_scatter == Approx(0.05 * 0.1 / 1.1));  // sd over seeds of 0.05 a_seed / 1.1e6
-  CHECK(mid.paired_seeds == 3);
+  CHECK(mid.error_scatter() == Approx(0.05 * 0.1 / 1.1));  // sd over seeds of 0.05 a_seed / 1.1e6
+  CHECK(mid.paired_seeds() == 3);
   // No cost of its own: ratios are taken against the slowest fixed rate that was run.
   CHECK(s.cost_reference().value == 0.0125);
   CHECK(z.particle_steps == 0.0);
